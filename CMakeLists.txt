@@ -1,0 +1,102 @@
+cmake_minimum_required(VERSION 3.22)
+project(ortamp_bench LANGUAGES C CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(ORTAMP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ORTAMP_WERROR "Treat warnings in our own code as errors" OFF)
+
+# Every dependency comes from a Debian 12 package (scripts/setup.sh installs them).
+find_package(mujoco REQUIRED)
+find_package(ompl REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Ceres REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Torch QUIET PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+if(NOT Torch_FOUND)
+  message(FATAL_ERROR "LibTorch not found: run scripts/setup.sh (package libtorch-dev)")
+endif()
+
+set(ORTAMP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
+    -Wcast-align -Wunused -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion)
+if(ORTAMP_WERROR)
+  list(APPEND ORTAMP_WARNINGS -Werror)
+endif()
+if(ORTAMP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Our own targets get the warnings; third-party headers are included as SYSTEM.
+function(ortamp_target_defaults target)
+  target_compile_options(${target} PRIVATE ${ORTAMP_WARNINGS})
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+endfunction()
+
+# ---- sim/: the world, kinematics, IK, collision, rendering (no LibTorch here) ----
+add_library(ortamp_sim STATIC
+  sim/json_io.cc
+  sim/scene_config.cc
+  sim/instance.cc
+  sim/scene_builder.cc
+  sim/mujoco_guard.cc
+  sim/world.cc
+  sim/renderer.cc
+  sim/arm_kinematics.cc
+  sim/ik.cc
+)
+ortamp_target_defaults(ortamp_sim)
+target_compile_definitions(ortamp_sim PRIVATE ORTAMP_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+target_link_libraries(ortamp_sim PUBLIC mujoco::mujoco nlohmann_json::nlohmann_json Eigen3::Eigen
+  ${OpenCV_LIBS} ${OSMESA_LIBRARY} Ceres::ceres)
+target_include_directories(ortamp_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+# ---- the `ortamp` executable ----
+add_executable(ortamp
+  bench/cli/main.cc
+  bench/cli/instance_source.cc
+  bench/cli/cmd_scene.cc
+)
+ortamp_target_defaults(ortamp)
+target_link_libraries(ortamp PRIVATE ortamp_sim CLI11::CLI11)
+
+# ---- tests ----
+enable_testing()
+include(GoogleTest)
+add_library(ortamp_test_main STATIC tests/test_main.cc)
+ortamp_target_defaults(ortamp_test_main)
+target_link_libraries(ortamp_test_main PUBLIC ortamp_sim GTest::gtest)
+target_compile_definitions(ortamp_test_main PUBLIC ORTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+function(ortamp_test name)
+  add_executable(${name} tests/${name}.cc)
+  ortamp_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE ortamp_test_main ${ARGN})
+  target_compile_definitions(${name} PRIVATE
+    ORTAMP_CLI="$<TARGET_FILE:ortamp>")
+  add_dependencies(${name} ortamp)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+ortamp_test(test_scene)
+ortamp_test(test_instance)
+ortamp_test(test_render)
+ortamp_test(test_cli)
+ortamp_test(test_ik)
+
+# ---- micro benchmarks ----
+add_executable(bench_micro bench/micro/bench_micro.cc)
+ortamp_target_defaults(bench_micro)
+target_link_libraries(bench_micro PRIVATE ortamp_sim benchmark::benchmark)

@@ -1,0 +1,162 @@
+// Subcommands that make and look at instances: `instances`, `export`, `render`.
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "bench/cli/commands.h"
+#include "bench/cli/instance_source.h"
+#include "sim/errors.h"
+#include "sim/json_io.h"
+#include "sim/renderer.h"
+#include "sim/scene_builder.h"
+
+namespace ortamp::cli {
+namespace {
+
+std::vector<int> parseIntList(const std::string& text, const std::string& option) {
+  std::vector<int> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    size_t used = 0;
+    int v = 0;
+    try {
+      v = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || v < 1)
+      throw UserError(option + ": '" + item + "' is not a positive integer");
+    out.push_back(v);
+  }
+  if (out.empty()) throw UserError(option + ": empty list");
+  return out;
+}
+
+void makeDirectory(const std::string& dir) {
+  std::string path;
+  std::stringstream in(dir);
+  std::string part;
+  if (!dir.empty() && dir[0] == '/') path = "/";
+  while (std::getline(in, part, '/')) {
+    if (part.empty()) continue;
+    path += part + "/";
+    if (::mkdir(path.c_str(), 0755) != 0 && errno != EEXIST)
+      throw UserError(dir + ": cannot create folder");
+  }
+}
+
+}  // namespace
+
+Runner addInstancesCommand(CLI::App& app) {
+  struct Opts {
+    std::string objects = "5,10,15";
+    int count = 50;
+    uint64_t seed = 2023;
+    std::string out;
+    bool allow_graspable = false;
+    SceneOption scene;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("--objects", o->objects, "comma-separated object counts N (default 5,10,15)");
+  app.add_option("--count", o->count, "instances per N (default 50)")->check(CLI::PositiveNumber);
+  app.add_option("--seed", o->seed, "seed of the sets (default 2023)");
+  app.add_option("--out", o->out, "output folder (one nNN.json per N)")->required();
+  app.add_flag("--allow-graspable", o->allow_graspable,
+               "also keep instances whose target is graspable at the start");
+  o->scene.addOption(app);
+  return [o] {
+    const SceneConfig scene = o->scene.load();
+    GeneratorOptions gen;
+    gen.require_target_blocked = !o->allow_graspable;
+    const std::vector<int> counts = parseIntList(o->objects, "--objects");
+    makeDirectory(o->out);
+    for (int n : counts) {
+      const InstanceSet set = generateInstanceSet(scene, n, o->count, o->seed, gen);
+      const std::string path = o->out + "/" + instanceSetFileName(n);
+      writeInstanceSetFile(set, path);
+      long attempts = 0;
+      for (const Instance& i : set.instances) attempts += i.attempts;
+      std::fprintf(stderr, "wrote %s: %d instances, N = %d, seed %llu (%ld sampling attempts)\n",
+                   path.c_str(), o->count, n, static_cast<unsigned long long>(o->seed), attempts);
+    }
+    return 0;
+  };
+}
+
+Runner addExportCommand(CLI::App& app) {
+  struct Opts {
+    InstanceSource source;
+    SceneOption scene;
+    std::string out;
+  };
+  auto o = std::make_shared<Opts>();
+  o->source.addOptions(app);
+  o->scene.addOption(app);
+  app.add_option("--out", o->out, "MJCF file to write")->required();
+  return [o] {
+    const SceneConfig scene = o->scene.load();
+    const Instance inst = o->source.load(scene);
+    const std::string xml = buildSceneXml(scene, inst);
+    // Compile once before writing, so a broken export never reaches the user's tools.
+    mj_deleteModel(compileMjcf(xml, o->out));
+    writeFileAtomically(o->out, xml);
+    std::fprintf(stderr, "wrote %s (%d objects)\n", o->out.c_str(), inst.numObjects());
+    return 0;
+  };
+}
+
+Runner addRenderCommand(CLI::App& app) {
+  struct Opts {
+    InstanceSource source;
+    SceneOption scene;
+    std::string out;
+    std::string view = "front";
+    int width = 640, height = 480;
+    std::vector<double> lookat;
+    double distance = 0, azimuth = 0, elevation = 0;
+    bool has_distance = false, has_azimuth = false, has_elevation = false;
+  };
+  auto o = std::make_shared<Opts>();
+  o->source.addOptions(app);
+  o->scene.addOption(app);
+  app.add_option("--out", o->out, "PNG file to write")->required();
+  app.add_option("--view", o->view, "camera preset: front (like the paper's Fig. 6) or top")
+      ->check(CLI::IsMember({"front", "top"}));
+  app.add_option("--width", o->width, "image width in pixels (default 640)")
+      ->check(CLI::Range(16, 8192));
+  app.add_option("--height", o->height, "image height in pixels (default 480)")
+      ->check(CLI::Range(16, 8192));
+  app.add_option("--lookat", o->lookat, "camera target x,y,z in metres")
+      ->delimiter(',')
+      ->expected(3);
+  app.add_option("--distance", o->distance, "camera distance in metres")
+      ->check(CLI::PositiveNumber)
+      ->each([o](const std::string&) { o->has_distance = true; });
+  app.add_option("--azimuth", o->azimuth, "camera azimuth in degrees")
+      ->each([o](const std::string&) { o->has_azimuth = true; });
+  app.add_option("--elevation", o->elevation, "camera elevation in degrees")
+      ->check(CLI::Range(-90.0, 90.0))
+      ->each([o](const std::string&) { o->has_elevation = true; });
+  return [o] {
+    const SceneConfig scene = o->scene.load();
+    const Instance inst = o->source.load(scene);
+    World world(scene, inst.numObjects());
+    MjDataPtr d = world.makeData();
+    world.setObjects(d.get(), inst.objects);
+    CameraSpec cam = defaultCamera(scene, parseView(o->view));
+    if (o->lookat.size() == 3) cam.lookat_m = {o->lookat[0], o->lookat[1], o->lookat[2]};
+    if (o->has_distance) cam.distance_m = o->distance;
+    if (o->has_azimuth) cam.azimuth_deg = o->azimuth;
+    if (o->has_elevation) cam.elevation_deg = o->elevation;
+    OffscreenRenderer renderer(world, o->width, o->height);
+    writePng(renderer.render(d.get(), cam), o->out);
+    std::fprintf(stderr, "wrote %s (%d x %d, %s view)\n", o->out.c_str(), o->width, o->height,
+                 o->view.c_str());
+    return 0;
+  };
+}
+
+}  // namespace ortamp::cli

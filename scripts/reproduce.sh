@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# The main job: installs what is missing, builds, and writes everything under results/.
+#   results/instances/   the fixed instance sets (N = 5, 10, 15; 50 each; seed 2023)
+#   results/renders/     front and top renders of instance 0 of each set
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+scripts/build.sh
+ortamp=build/ortamp
+seed=2023
+mkdir -p results/instances results/renders
+
+echo "== instance sets (seed $seed)" >&2
+$ortamp instances --objects 5,10,15 --count 50 --seed "$seed" --out results/instances
+# The sets kept in bench/instances are the ones every agent is compared on: they must be these.
+for n in 05 10 15; do
+  cmp -s "results/instances/n$n.json" "bench/instances/n$n.json" ||
+    { echo "error: results/instances/n$n.json differs from bench/instances/n$n.json" >&2; exit 1; }
+done
+
+echo "== renders" >&2
+for n in 05 10 15; do
+  for view in front top; do
+    $ortamp render --instance "bench/instances/n$n.json" --index 0 --view "$view" \
+      --width 960 --height 720 --out "results/renders/n${n}_instance0_${view}.png"
+  done
+done
+echo "reproduce.sh: results written under results/" >&2

@@ -1,0 +1,274 @@
+#include "sim/instance.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/errors.h"
+#include "sim/json_io.h"
+
+namespace ortamp {
+namespace {
+
+using nlohmann::json;
+
+uint64_t splitmix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Uniform in [lo, hi) from the top 53 bits: the same on every platform, unlike
+// std::uniform_real_distribution whose algorithm the standard leaves open.
+double uniform(std::mt19937_64& rng, double lo, double hi) {
+  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  return lo + (hi - lo) * u;
+}
+
+double pointSegmentDistance(double px, double py, double ax, double ay, double bx, double by) {
+  const double vx = bx - ax, vy = by - ay;
+  const double len2 = vx * vx + vy * vy;
+  double t = len2 > 0 ? ((px - ax) * vx + (py - ay) * vy) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  const double dx = px - (ax + t * vx), dy = py - (ay + t * vy);
+  return std::hypot(dx, dy);
+}
+
+}  // namespace
+
+bool graspableByCorridor(const SceneConfig& scene, const std::vector<ObjectXY>& objects,
+                         int index) {
+  const ObjectXY& c = objects.at(index);
+  const double r = scene.object.radius_m;
+  const double w = scene.corridor.half_width_m;
+  const double finger_reach = scene.gripper.finger_half_m[2];
+  const auto& cor = scene.corridor;
+  const int steps =
+      static_cast<int>(std::floor((cor.yaw_max_rad - cor.yaw_min_rad) / cor.yaw_step_rad + 1e-9)) +
+      1;
+  for (int s = 0; s < steps; ++s) {
+    const double yaw = cor.yaw_min_rad + s * cor.yaw_step_rad;
+    const double dx = std::cos(yaw), dy = std::sin(yaw);
+    // The strip runs from the object back (towards the robot) to the shelf front.
+    const double back = (c.x_m - scene.shelf.front_x_m) / dx;
+    const double ex = c.x_m - back * dx, ey = c.y_m - back * dy;
+    if (std::abs(ey) > scene.workspaceYMax() - w) continue;  // the strip runs into a side wall
+    bool blocked = false;
+    for (int j = 0; j < static_cast<int>(objects.size()) && !blocked; ++j) {
+      if (j == index) continue;
+      const double ox = objects[j].x_m - c.x_m, oy = objects[j].y_m - c.y_m;
+      const double along = ox * dx + oy * dy;  // > 0: behind the object, seen from the robot
+      if (along <= 0) {
+        blocked =
+            pointSegmentDistance(objects[j].x_m, objects[j].y_m, c.x_m, c.y_m, ex, ey) < w + r;
+      } else {
+        // Behind the object only the finger tips reach, by their half length past the centre.
+        const double lateral = std::abs(-ox * dy + oy * dx);
+        blocked = along < finger_reach + r && lateral < w + r;
+      }
+    }
+    if (!blocked) return true;
+  }
+  return false;
+}
+
+uint64_t instanceSeed(uint64_t set_seed, int num_objects, int index) {
+  return splitmix64(splitmix64(set_seed) + 1000003ULL * static_cast<uint64_t>(num_objects) +
+                    static_cast<uint64_t>(index));
+}
+
+Instance generateInstance(const SceneConfig& scene, int num_objects, uint64_t seed,
+                          const GeneratorOptions& options) {
+  if (num_objects < 1)
+    throw UserError("number of objects must be at least 1, got " + std::to_string(num_objects));
+  const double r = scene.object.radius_m, gap = scene.object.clearance_m;
+  const double x0 = scene.workspaceXMin() + r + gap, x1 = scene.workspaceXMax() - r - gap;
+  const double y0 = scene.workspaceYMin() + r + gap, y1 = scene.workspaceYMax() - r - gap;
+  // Random sequential placement jams well below the densest packing; refuse early rather than
+  // spin through every attempt (about 0.55 of the area is the practical limit of RSA).
+  const double disc = M_PI * (r + 0.5 * gap) * (r + 0.5 * gap);
+  const double area = (scene.shelf.workspace_depth_m) * (scene.shelf.workspace_width_m);
+  if (x1 <= x0 || y1 <= y0 || num_objects * disc > 0.5 * area)
+    throw UserError(std::to_string(num_objects) + " objects of radius " + std::to_string(r) +
+                    " m cannot fit in the " + std::to_string(scene.shelf.workspace_width_m) +
+                    " x " + std::to_string(scene.shelf.workspace_depth_m) + " m workspace");
+  const double min_dist2 = (2 * r + gap) * (2 * r + gap);
+
+  std::mt19937_64 rng(seed);
+  Instance inst;
+  inst.seed = seed;
+  inst.objects.reserve(num_objects);
+  for (int attempt = 1; attempt <= options.max_attempts; ++attempt) {
+    inst.objects.clear();
+    bool placed_all = true;
+    for (int i = 0; i < num_objects && placed_all; ++i) {
+      placed_all = false;
+      for (int t = 0; t < options.max_tries_per_object; ++t) {
+        const ObjectXY p{uniform(rng, x0, x1), uniform(rng, y0, y1)};
+        bool free = true;
+        for (const ObjectXY& q : inst.objects) {
+          const double dx = p.x_m - q.x_m, dy = p.y_m - q.y_m;
+          if (dx * dx + dy * dy < min_dist2) {
+            free = false;
+            break;
+          }
+        }
+        if (free) {
+          inst.objects.push_back(p);
+          placed_all = true;
+          break;
+        }
+      }
+    }
+    if (!placed_all) continue;
+    if (options.require_target_blocked && graspableByCorridor(scene, inst.objects, 0)) continue;
+    inst.attempts = attempt;
+    return inst;
+  }
+  throw UserError("could not generate an instance with " + std::to_string(num_objects) +
+                  " objects (seed " + std::to_string(seed) + ") within " +
+                  std::to_string(options.max_attempts) + " attempts");
+}
+
+InstanceSet generateInstanceSet(const SceneConfig& scene, int num_objects, int count,
+                                uint64_t set_seed, const GeneratorOptions& options) {
+  if (count < 1) throw UserError("instance count must be at least 1, got " + std::to_string(count));
+  InstanceSet set;
+  set.num_objects = num_objects;
+  set.seed = set_seed;
+  for (int i = 0; i < count; ++i)
+    set.instances.push_back(
+        generateInstance(scene, num_objects, instanceSeed(set_seed, num_objects, i), options));
+  return set;
+}
+
+void validateInstance(const SceneConfig& scene, const Instance& inst, const std::string& where) {
+  if (inst.objects.empty()) throw UserError(where + ": an instance needs at least one object");
+  const double r = scene.object.radius_m;
+  const double tol = 1e-9;
+  for (size_t i = 0; i < inst.objects.size(); ++i) {
+    const ObjectXY& p = inst.objects[i];
+    if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m))
+      throw UserError(where + ": object " + std::to_string(i) + " has a non-finite position");
+    if (p.x_m - r < scene.workspaceXMin() - tol || p.x_m + r > scene.workspaceXMax() + tol ||
+        p.y_m - r < scene.workspaceYMin() - tol || p.y_m + r > scene.workspaceYMax() + tol)
+      throw UserError(where + ": object " + std::to_string(i) + " at (" + std::to_string(p.x_m) +
+                      ", " + std::to_string(p.y_m) + ") is outside the workspace");
+    for (size_t j = 0; j < i; ++j) {
+      const double d = std::hypot(p.x_m - inst.objects[j].x_m, p.y_m - inst.objects[j].y_m);
+      if (d < 2 * r - tol)
+        throw UserError(where + ": object " + std::to_string(i) + " overlaps object " +
+                        std::to_string(j));
+    }
+  }
+}
+
+namespace {
+
+json instanceJson(const Instance& inst) {
+  json objects = json::array();
+  for (const ObjectXY& p : inst.objects) objects.push_back({{"x", p.x_m}, {"y", p.y_m}});
+  return {{"format", "ortamp-instance/1"},
+          {"num_objects", inst.numObjects()},
+          {"seed", inst.seed},
+          {"attempts", inst.attempts},
+          {"objects", objects}};
+}
+
+Instance instanceFromJson(const SceneConfig& scene, const json& j, const std::string& where) {
+  if (!j.is_object()) throw UserError(where + ": an instance must be a JSON object");
+  if (!j.contains("objects") || !j.at("objects").is_array())
+    throw UserError(where + ": missing array 'objects'");
+  Instance inst;
+  if (j.contains("seed")) {
+    if (!j.at("seed").is_number_unsigned() && !j.at("seed").is_number_integer())
+      throw UserError(where + ": 'seed' must be a non-negative integer");
+    inst.seed = j.at("seed").get<uint64_t>();
+  }
+  if (j.contains("attempts") && j.at("attempts").is_number_integer())
+    inst.attempts = j.at("attempts").get<int>();
+  int k = 0;
+  for (const json& o : j.at("objects")) {
+    const std::string ctx = where + ": object " + std::to_string(k++);
+    inst.objects.push_back({requireNumber(o, "x", ctx), requireNumber(o, "y", ctx)});
+  }
+  if (j.contains("num_objects") && requireInt(j, "num_objects", where) != inst.numObjects())
+    throw UserError(where + ": 'num_objects' says " +
+                    std::to_string(j.at("num_objects").get<int>()) + " but there are " +
+                    std::to_string(inst.numObjects()) + " objects");
+  validateInstance(scene, inst, where);
+  return inst;
+}
+
+}  // namespace
+
+std::string instanceToJson(const Instance& inst) { return instanceJson(inst).dump(2) + "\n"; }
+
+Instance instanceFromJsonText(const SceneConfig& scene, const std::string& text,
+                              const std::string& where) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error&) {
+    throw UserError(where + ": malformed JSON");
+  }
+  return instanceFromJson(scene, j, where);
+}
+
+Instance readInstanceFile(const SceneConfig& scene, const std::string& path) {
+  const json j = readJsonFile(path);
+  if (j.is_object() && j.contains("instances"))
+    throw UserError(path + ": this is an instance set; pick one instance (e.g. --index)");
+  return instanceFromJson(scene, j, path);
+}
+
+void writeInstanceFile(const Instance& inst, const std::string& path) {
+  writeFileAtomically(path, instanceToJson(inst));
+}
+
+std::string instanceSetToJson(const InstanceSet& set) {
+  json list = json::array();
+  for (const Instance& inst : set.instances) list.push_back(instanceJson(inst));
+  json j = {{"format", "ortamp-instance-set/1"},
+            {"num_objects", set.num_objects},
+            {"seed", set.seed},
+            {"count", set.instances.size()},
+            {"instances", list}};
+  return j.dump(1) + "\n";
+}
+
+InstanceSet readInstanceSetFile(const SceneConfig& scene, const std::string& path) {
+  const json j = readJsonFile(path);
+  if (!j.is_object() || !j.contains("instances") || !j.at("instances").is_array())
+    throw UserError(path + ": not an instance set (missing array 'instances')");
+  InstanceSet set;
+  set.num_objects = requireInt(j, "num_objects", path);
+  if (j.contains("seed")) set.seed = j.at("seed").get<uint64_t>();
+  int k = 0;
+  for (const json& ij : j.at("instances")) {
+    Instance inst = instanceFromJson(scene, ij, path + ": instance " + std::to_string(k++));
+    if (inst.numObjects() != set.num_objects)
+      throw UserError(path + ": instance " + std::to_string(k - 1) + " has " +
+                      std::to_string(inst.numObjects()) + " objects, the set says " +
+                      std::to_string(set.num_objects));
+    set.instances.push_back(std::move(inst));
+  }
+  if (set.instances.empty()) throw UserError(path + ": the instance set is empty");
+  return set;
+}
+
+void writeInstanceSetFile(const InstanceSet& set, const std::string& path) {
+  writeFileAtomically(path, instanceSetToJson(set));
+}
+
+std::string instanceSetFileName(int num_objects) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "n%02d.json", num_objects);
+  return buf;
+}
+
+}  // namespace ortamp

@@ -1,0 +1,72 @@
+// Problem instances: where the N cylinders stand on the shelf board. Object 0 is the target.
+//
+// The generator owns its random engine (no global RNG) and maps raw 64-bit draws to doubles by
+// itself, so a seed gives the identical instance with any compiler, standard library or machine.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/scene_config.h"
+
+namespace ortamp {
+
+struct ObjectXY {
+  double x_m = 0;
+  double y_m = 0;
+};
+
+struct Instance {
+  std::vector<ObjectXY> objects;  // world frame, on the board; [0] is the target
+  uint64_t seed = 0;              // the seed it was generated from (0 when hand-made)
+  int attempts = 0;               // rejection-sampling attempts the generator needed
+  int numObjects() const { return static_cast<int>(objects.size()); }
+};
+
+struct InstanceSet {
+  int num_objects = 0;
+  uint64_t seed = 0;
+  std::vector<Instance> instances;
+};
+
+struct GeneratorOptions {
+  bool require_target_blocked = true;  // every approach corridor of the target holds an obstacle
+  int max_attempts = 20000;            // rejection-sampling attempts before giving up
+  int max_tries_per_object = 200;      // placement tries for one object within one attempt
+};
+
+// Is object `index` reachable by the gripper along at least one approach corridor (a geometric
+// test: a swept strip of the open gripper from the shelf front to the object, one per approach
+// yaw)? Obstacles that stand in a strip block it; so does a side wall the strip runs into.
+bool graspableByCorridor(const SceneConfig& scene, const std::vector<ObjectXY>& objects, int index);
+
+// Draws N objects uniformly without overlap (gap >= clearance, also to the walls). Throws
+// UserError if N < 1 or the objects cannot be placed within max_attempts.
+Instance generateInstance(const SceneConfig& scene, int num_objects, uint64_t seed,
+                          const GeneratorOptions& options = {});
+
+// The seed of instance `index` of the set for N objects generated from `set_seed`.
+uint64_t instanceSeed(uint64_t set_seed, int num_objects, int index);
+
+InstanceSet generateInstanceSet(const SceneConfig& scene, int num_objects, int count,
+                                uint64_t set_seed, const GeneratorOptions& options = {});
+
+// Checks an instance against the scene: at least one object, every object on the board inside
+// the workspace, no two overlapping. Throws UserError naming the first problem.
+void validateInstance(const SceneConfig& scene, const Instance& instance, const std::string& where);
+
+// JSON files. Readers validate against the scene and throw UserError naming file and problem.
+std::string instanceToJson(const Instance& instance);
+Instance instanceFromJsonText(const SceneConfig& scene, const std::string& text,
+                              const std::string& where);
+Instance readInstanceFile(const SceneConfig& scene, const std::string& path);
+void writeInstanceFile(const Instance& instance, const std::string& path);
+std::string instanceSetToJson(const InstanceSet& set);
+InstanceSet readInstanceSetFile(const SceneConfig& scene, const std::string& path);
+void writeInstanceSetFile(const InstanceSet& set, const std::string& path);
+
+// The file name of the set for N objects inside an instance folder ("n05.json").
+std::string instanceSetFileName(int num_objects);
+
+}  // namespace ortamp

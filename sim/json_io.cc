@@ -1,0 +1,61 @@
+#include "sim/json_io.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "sim/errors.h"
+
+namespace ortamp {
+
+nlohmann::json readJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UserError(path + ": cannot open file");
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    return nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::parse_error& e) {
+    // nlohmann's message carries the byte position; keep it on one line.
+    std::string msg = e.what();
+    for (char& c : msg)
+      if (c == '\n') c = ' ';
+    throw UserError(path + ": malformed JSON (" + msg + ")");
+  }
+}
+
+void writeFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw UserError(path + ": cannot write (is the folder there and writable?)");
+    out << text;
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw UserError(path + ": write failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw UserError(path + ": cannot rename temporary file into place");
+  }
+}
+
+double requireNumber(const nlohmann::json& j, const std::string& key, const std::string& context) {
+  if (!j.is_object() || !j.contains(key)) throw UserError(context + ": missing key '" + key + "'");
+  const auto& v = j.at(key);
+  if (!v.is_number()) throw UserError(context + ": key '" + key + "' must be a number");
+  return v.get<double>();
+}
+
+int requireInt(const nlohmann::json& j, const std::string& key, const std::string& context) {
+  if (!j.is_object() || !j.contains(key)) throw UserError(context + ": missing key '" + key + "'");
+  const auto& v = j.at(key);
+  if (!v.is_number_integer()) throw UserError(context + ": key '" + key + "' must be an integer");
+  return v.get<int>();
+}
+
+}  // namespace ortamp

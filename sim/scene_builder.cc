@@ -1,0 +1,207 @@
+#include "sim/scene_builder.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace ortamp {
+namespace {
+
+// Numbers to 9 significant digits: enough for 1 nm, short enough to read.
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", std::abs(v) < 1e-12 ? 0.0 : v);
+  return buf;
+}
+std::string vec(double a, double b, double c) { return num(a) + " " + num(b) + " " + num(c); }
+std::string rgba(const std::array<float, 4>& c) {
+  return num(c[0]) + " " + num(c[1]) + " " + num(c[2]) + " " + num(c[3]);
+}
+
+constexpr const char* kRobotCollision = "contype=\"1\" conaffinity=\"3\"";
+constexpr const char* kStaticCollision = "contype=\"2\" conaffinity=\"1\"";
+
+void writeShelf(std::ostream& x, const SceneConfig& s) {
+  const ShelfConfig& sh = s.shelf;
+  const double t = sh.wall_thickness_m;
+  const double x0 = sh.front_x_m, depth = sh.workspace_depth_m, half_w = 0.5 * sh.workspace_width_m;
+  const double cx = x0 + 0.5 * depth;
+  const double top = sh.board_top_z_m;
+  const double upper_bottom = top + sh.clear_height_m;
+  const double wall_h = upper_bottom + sh.board_thickness_m;  // walls from the floor to the top
+  x << "    <body name=\"shelf\">\n";
+  // The cabinet below the board: the base cannot drive under it.
+  x << "      <geom name=\"shelf_board\" type=\"box\" " << kStaticCollision
+    << " material=\"wood\" pos=\"" << vec(cx, 0, 0.5 * top) << "\" size=\""
+    << vec(0.5 * depth, half_w + t, 0.5 * top) << "\"/>\n";
+  x << "      <geom name=\"shelf_upper_board\" type=\"box\" group=\"2\" " << kStaticCollision
+    << " material=\"wood\" pos=\"" << vec(cx, 0, upper_bottom + 0.5 * sh.board_thickness_m)
+    << "\" size=\"" << vec(0.5 * depth, half_w + t, 0.5 * sh.board_thickness_m) << "\"/>\n";
+  for (int side = -1; side <= 1; side += 2) {
+    x << "      <geom name=\"shelf_wall_" << (side < 0 ? "right" : "left") << "\" type=\"box\" "
+      << kStaticCollision << " material=\"wood\" pos=\""
+      << vec(cx, side * (half_w + 0.5 * t), 0.5 * wall_h) << "\" size=\""
+      << vec(0.5 * depth, 0.5 * t, 0.5 * wall_h) << "\"/>\n";
+  }
+  x << "      <geom name=\"shelf_back_wall\" type=\"box\" " << kStaticCollision
+    << " material=\"wood\" pos=\"" << vec(x0 + depth + 0.5 * t, 0, 0.5 * wall_h) << "\" size=\""
+    << vec(0.5 * t, half_w + t, 0.5 * wall_h) << "\"/>\n";
+  x << "    </body>\n";
+}
+
+// One Panda link: the body in modified DH, its hinge, and a collision capsule.
+void openLink(std::ostream& x, const SceneConfig& s, int i, const std::string& capsule_fromto,
+              double radius, const std::string& indent) {
+  const ArmConfig& a = s.arm;
+  const double al = a.dh_alpha_rad[i], d = a.dh_d_m[i];
+  // Rx(alpha) Tx(a) Tz(d) (Rz(q) commutes with Tz(d)): the origin, then the orientation.
+  x << indent << "<body name=\"" << armLinkName(i + 1) << "\" pos=\""
+    << vec(a.dh_a_m[i], -d * std::sin(al), d * std::cos(al)) << "\" quat=\""
+    << num(std::cos(0.5 * al)) << " " << num(std::sin(0.5 * al)) << " 0 0\">\n";
+  x << indent << "  <joint name=\"" << armJointName(i) << "\" type=\"hinge\" axis=\"0 0 1\" "
+    << "limited=\"true\" range=\"" << num(a.q_min_rad[i]) << " " << num(a.q_max_rad[i]) << "\"/>\n";
+  x << indent << "  <geom type=\"capsule\" " << kRobotCollision
+    << " material=\"panda_white\" fromto=\"" << capsule_fromto << "\" size=\"" << num(radius)
+    << "\"/>\n";
+}
+
+void writeGripper(std::ostream& x, const SceneConfig& s, const std::string& in) {
+  const GripperConfig& g = s.gripper;
+  const ObjectConfig& o = s.object;
+  // Franka's hand sits on the flange turned by -45 deg about z.
+  x << in << "<body name=\"panda_hand\" pos=\"0 0 " << num(s.arm.flange_d_m) << "\" quat=\""
+    << num(std::cos(-M_PI / 8)) << " 0 0 " << num(std::sin(-M_PI / 8)) << "\">\n";
+  x << in << "  <site name=\"tcp\" pos=\"0 0 " << num(g.flange_to_tcp_m) << "\" size=\"0.005\"/>\n";
+  x << in << "  <geom name=\"palm\" type=\"box\" " << kRobotCollision
+    << " material=\"gripper_dark\" pos=\"" << vec(0, 0, 0.5 * g.palm_length_m) << "\" size=\""
+    << vec(g.palm_half_m[0], g.palm_half_m[1], 0.5 * g.palm_length_m) << "\"/>\n";
+  // The carried object, held with its axis vertical (the hand x axis in a side grasp).
+  x << in << "  <geom name=\"" << kHeldGeom << "\" type=\"cylinder\" " << kRobotCollision
+    << " rgba=\"" << rgba(o.obstacle_rgba) << "\" pos=\"" << vec(0, 0, g.flange_to_tcp_m)
+    << "\" quat=\"" << num(std::cos(M_PI / 4)) << " 0 " << num(std::sin(M_PI / 4)) << " 0\" size=\""
+    << num(o.radius_m) << " " << num(0.5 * o.height_m) << "\"/>\n";
+  const double root = g.palm_length_m, tip = g.flange_to_tcp_m + g.finger_half_m[2];
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? 1.0 : -1.0;
+    x << in << "  <body name=\"" << (side == 0 ? "panda_leftfinger" : "panda_rightfinger")
+      << "\">\n";
+    x << in << "    <joint name=\"panda_finger_joint" << side + 1 << "\" type=\"slide\" axis=\"0 "
+      << num(sign) << " 0\" limited=\"true\" range=\"0 " << num(0.5 * g.stroke_m) << "\"/>\n";
+    x << in << "    <geom type=\"box\" " << kRobotCollision << " material=\"gripper_dark\" pos=\""
+      << vec(0, sign * g.finger_half_m[1], 0.5 * (root + tip)) << "\" size=\""
+      << vec(g.finger_half_m[0], g.finger_half_m[1], 0.5 * (tip - root)) << "\"/>\n";
+    x << in << "  </body>\n";
+  }
+  x << in << "</body>\n";
+}
+
+void writeRobot(std::ostream& x, const SceneConfig& s) {
+  const BaseConfig& b = s.base;
+  const double L = b.size_m[0], W = b.size_m[1], H = b.size_m[2], rw = b.wheel_radius_m;
+  const double wheel_half_width = 0.05;
+  const double chassis_bottom = 0.8 * rw;
+  x << "    <body name=\"base\" pos=\"0 0 0\">\n";
+  x << "      <joint name=\"" << kBaseJoint
+    << "\" type=\"slide\" axis=\"1 0 0\" limited=\"true\" range=\"" << num(b.x_min_m) << " "
+    << num(b.x_max_m) << "\"/>\n";
+  x << "      <geom name=\"chassis\" type=\"box\" " << kRobotCollision
+    << " material=\"husky_yellow\" pos=\"" << vec(0, 0, 0.5 * (chassis_bottom + H)) << "\" size=\""
+    << vec(0.5 * L, 0.5 * W - 2 * wheel_half_width, 0.5 * (H - chassis_bottom)) << "\"/>\n";
+  // Wheels 1 mm above the floor (the floor is visual only: the base rides on it).
+  for (int i = 0; i < 4; ++i) {
+    const double wx = (i < 2 ? 1 : -1) * (0.5 * L - rw),
+                 wy = (i % 2 ? 1 : -1) * (0.5 * W - wheel_half_width);
+    x << "      <geom type=\"cylinder\" " << kRobotCollision << " material=\"rubber\" pos=\""
+      << vec(wx, wy, rw + 0.001) << "\" quat=\"" << num(std::cos(M_PI / 4)) << " "
+      << num(std::sin(M_PI / 4)) << " 0 0\" size=\"" << num(rw) << " " << num(wheel_half_width)
+      << "\"/>\n";
+  }
+  const auto& m = s.arm.mount_in_base_m;
+  const double r = s.arm.link_radius_m;
+  x << "      <body name=\"panda_link0\" pos=\"" << vec(m[0], m[1], m[2]) << "\">\n";
+  x << "        <geom type=\"cylinder\" " << kRobotCollision
+    << " material=\"panda_white\" pos=\"0 0 0.07\" size=\"" << num(r + 0.005) << " 0.07\"/>\n";
+  const double d3 = s.arm.dh_d_m[2], d5 = s.arm.dh_d_m[4], a4 = s.arm.dh_a_m[3],
+               a7 = s.arm.dh_a_m[6];
+  // Capsules that follow the links, kept short of the next joint so neighbours do not overlap.
+  std::string in = "        ";
+  openLink(x, s, 0, vec(0, 0, -0.19) + " " + vec(0, 0, 0), r, in);
+  in += "  ";
+  openLink(x, s, 1, vec(0, 0, 0) + " " + vec(0, -0.62 * d3, 0), r, in);
+  in += "  ";
+  openLink(x, s, 2, vec(0, 0, -0.12) + " " + vec(0, 0, 0), r, in);
+  in += "  ";
+  openLink(x, s, 3, vec(0, 0, 0) + " " + vec(-a4, 0.26 * d5, 0), r, in);
+  in += "  ";
+  openLink(x, s, 4, vec(0, 0, -0.68 * d5) + " " + vec(0, 0, -0.05), 0.9 * r, in);
+  in += "  ";
+  openLink(x, s, 5, vec(0, 0, 0) + " " + vec(a7, 0, 0), 0.9 * r, in);
+  in += "  ";
+  openLink(x, s, 6, vec(0, 0, -0.04) + " " + vec(0, 0, 0.06), 0.8 * r, in);
+  writeGripper(x, s, in + "  ");
+  for (int i = 6; i >= 0; --i) {
+    x << in << "</body>\n";
+    in.resize(in.size() - 2);
+  }
+  x << "      </body>\n";
+  x << "    </body>\n";
+}
+
+}  // namespace
+
+std::string armJointName(int i) { return "panda_joint" + std::to_string(i + 1); }
+std::string armLinkName(int i) { return "panda_link" + std::to_string(i); }
+std::string objectBodyName(int i) { return "object_" + std::to_string(i); }
+
+std::string buildSceneXml(const SceneConfig& s, const Instance& instance) {
+  std::ostringstream x;
+  x << "<mujoco model=\"ortamp_" << s.name << "_n" << instance.numObjects() << "\">\n";
+  x << "  <!-- Generated by ORTAMP-Bench from the scene configuration '" << s.name
+    << "'. Object 0 is the target. -->\n";
+  x << "  <compiler angle=\"radian\" inertiafromgeom=\"true\"/>\n";
+  x << "  <option timestep=\"0.002\"/>\n";
+  x << "  <size nuserdata=\"1\" nconmax=\"400\" njmax=\"800\"/>\n";
+  x << "  <visual>\n    <global offwidth=\"" << s.render.offscreen_width_px << "\" offheight=\""
+    << s.render.offscreen_height_px << "\"/>\n    <quality shadowsize=\"4096\" offsamples=\"4\"/>\n"
+    << "    <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.5 0.5 0.5\"/>\n  </visual>\n";
+  x << "  <default>\n    <geom margin=\"0\" density=\"500\"/>\n  </default>\n";
+  x << "  <asset>\n"
+    << "    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\"0.82 0.82 0.8\" "
+       "rgb2=\"0.7 0.7 0.68\" width=\"256\" height=\"256\"/>\n"
+    << "    <texture name=\"sky\" type=\"skybox\" builtin=\"gradient\" rgb1=\"0.75 0.82 0.9\" "
+       "rgb2=\"0.35 0.4 0.5\" width=\"256\" height=\"256\"/>\n"
+    << "    <material name=\"floor\" texture=\"grid\" texrepeat=\"8 8\" reflectance=\"0.05\"/>\n"
+    << "    <material name=\"wood\" rgba=\"0.76 0.6 0.42 1\"/>\n"
+    << "    <material name=\"husky_yellow\" rgba=\"0.95 0.75 0.1 1\"/>\n"
+    << "    <material name=\"rubber\" rgba=\"0.12 0.12 0.12 1\"/>\n"
+    << "    <material name=\"panda_white\" rgba=\"0.93 0.93 0.93 1\"/>\n"
+    << "    <material name=\"gripper_dark\" rgba=\"0.25 0.25 0.28 1\"/>\n"
+    << "  </asset>\n";
+  x << "  <worldbody>\n";
+  x << "    <light name=\"sun\" pos=\"0 -1 3\" dir=\"0.2 0.3 -1\" directional=\"true\" "
+       "castshadow=\"true\" diffuse=\"0.6 0.6 0.6\"/>\n";
+  x << "    <geom name=\"floor\" type=\"plane\" size=\"4 4 0.1\" material=\"floor\" contype=\"0\" "
+       "conaffinity=\"0\"/>\n";
+  writeShelf(x, s);
+  writeRobot(x, s);
+  const double z = s.shelf.board_top_z_m + 0.5 * s.object.height_m;
+  for (int i = 0; i < instance.numObjects(); ++i) {
+    const ObjectXY& p = instance.objects[i];
+    x << "    <body name=\"" << objectBodyName(i) << "\" mocap=\"true\" pos=\""
+      << vec(p.x_m, p.y_m, z) << "\">\n      <geom type=\"cylinder\" " << kStaticCollision
+      << " rgba=\"" << rgba(i == 0 ? s.object.target_rgba : s.object.obstacle_rgba) << "\" size=\""
+      << num(s.object.radius_m) << " " << num(0.5 * s.object.height_m) << "\"/>\n    </body>\n";
+  }
+  x << "  </worldbody>\n";
+  // Links two apart meet inside the joint housing of the link between them; the real housings
+  // keep them apart, our capsules would report it as contact.
+  x << "  <contact>\n";
+  for (int i = 0; i + 2 <= 7; ++i)
+    x << "    <exclude body1=\"" << armLinkName(i) << "\" body2=\"" << armLinkName(i + 2)
+      << "\"/>\n";
+  x << "  </contact>\n";
+  x << "</mujoco>\n";
+  return x.str();
+}
+
+}  // namespace ortamp

@@ -1,0 +1,179 @@
+#include "sim/scene_config.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+#include "sim/errors.h"
+#include "sim/json_io.h"
+
+#ifndef ORTAMP_SCENES_DIR
+#define ORTAMP_SCENES_DIR "scenes"
+#endif
+
+namespace ortamp {
+namespace {
+
+using nlohmann::json;
+
+// Reads one section, rejecting unknown keys so a typo in a config is an error, not a default.
+class Section {
+ public:
+  Section(const json& root, const std::string& name, const std::string& file)
+      : context_(file + ": section '" + name + "'") {
+    if (!root.contains(name) || !root.at(name).is_object())
+      throw UserError(file + ": missing section '" + name + "'");
+    j_ = root.at(name);
+  }
+  ~Section() = default;
+
+  double positive(const std::string& key) {
+    const double v = number(key);
+    if (!(v > 0)) throw UserError(context_ + ": '" + key + "' must be > 0");
+    return v;
+  }
+  double number(const std::string& key) {
+    seen_.insert(key);
+    const double v = requireNumber(j_, key, context_);
+    if (!std::isfinite(v)) throw UserError(context_ + ": '" + key + "' must be finite");
+    return v;
+  }
+  int integer(const std::string& key) {
+    seen_.insert(key);
+    return requireInt(j_, key, context_);
+  }
+  template <size_t N, typename T = double>
+  std::array<T, N> array(const std::string& key) {
+    seen_.insert(key);
+    if (!j_.contains(key)) throw UserError(context_ + ": missing key '" + key + "'");
+    const json& a = j_.at(key);
+    if (!a.is_array() || a.size() != N)
+      throw UserError(context_ + ": '" + key + "' must be an array of " + std::to_string(N) +
+                      " numbers");
+    std::array<T, N> out{};
+    for (size_t i = 0; i < N; ++i) {
+      if (!a[i].is_number() || !std::isfinite(a[i].get<double>()))
+        throw UserError(context_ + ": '" + key + "' must hold finite numbers");
+      out[i] = a[i].get<T>();
+    }
+    return out;
+  }
+  void finish() const {
+    for (const auto& item : j_.items())
+      if (!seen_.count(item.key()))
+        throw UserError(context_ + ": unknown key '" + item.key() + "'");
+  }
+  const std::string& context() const { return context_; }
+
+ private:
+  std::string context_;
+  json j_;
+  std::set<std::string> seen_;
+};
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+}  // namespace
+
+SceneConfig loadSceneConfig(const std::string& path) {
+  const json root = readJsonFile(path);
+  if (!root.is_object()) throw UserError(path + ": the scene configuration must be a JSON object");
+  SceneConfig c;
+  if (root.contains("name") && root.at("name").is_string()) c.name = root.at("name");
+
+  Section arm(root, "arm", path);
+  c.arm.dh_a_m = arm.array<7>("dh_a_m");
+  c.arm.dh_d_m = arm.array<7>("dh_d_m");
+  c.arm.dh_alpha_rad = arm.array<7>("dh_alpha_rad");
+  c.arm.flange_d_m = arm.number("flange_d_m");
+  c.arm.q_min_rad = arm.array<7>("q_min_rad");
+  c.arm.q_max_rad = arm.array<7>("q_max_rad");
+  c.arm.q_home_rad = arm.array<7>("q_home_rad");
+  c.arm.mount_in_base_m = arm.array<3>("mount_in_base_m");
+  c.arm.link_radius_m = arm.positive("link_radius_m");
+  for (int i = 0; i < 7; ++i) {
+    if (!(c.arm.q_min_rad[i] < c.arm.q_max_rad[i]))
+      throw UserError(arm.context() + ": q_min_rad[" + std::to_string(i) + "] must be < q_max_rad");
+    if (c.arm.q_home_rad[i] < c.arm.q_min_rad[i] || c.arm.q_home_rad[i] > c.arm.q_max_rad[i])
+      throw UserError(arm.context() + ": q_home_rad[" + std::to_string(i) +
+                      "] is outside the joint limits");
+  }
+  arm.finish();
+
+  Section grip(root, "gripper", path);
+  c.gripper.stroke_m = grip.positive("stroke_m");
+  c.gripper.flange_to_tcp_m = grip.positive("flange_to_tcp_m");
+  c.gripper.palm_length_m = grip.positive("palm_length_m");
+  c.gripper.palm_half_m = grip.array<3>("palm_half_m");
+  c.gripper.finger_half_m = grip.array<3>("finger_half_m");
+  grip.finish();
+
+  Section base(root, "base", path);
+  c.base.size_m = base.array<3>("size_m");
+  c.base.wheel_radius_m = base.positive("wheel_radius_m");
+  c.base.x_min_m = base.number("x_min_m");
+  c.base.x_max_m = base.number("x_max_m");
+  c.base.x_nominal_m = base.number("x_nominal_m");
+  c.base.shelf_gap_min_m = base.number("shelf_gap_min_m");
+  if (!(c.base.x_min_m < c.base.x_max_m)) throw UserError(base.context() + ": x_min_m >= x_max_m");
+  if (c.base.x_nominal_m < c.base.x_min_m || c.base.x_nominal_m > c.base.x_max_m)
+    throw UserError(base.context() + ": x_nominal_m is outside [x_min_m, x_max_m]");
+  base.finish();
+
+  Section shelf(root, "shelf", path);
+  c.shelf.front_x_m = shelf.number("front_x_m");
+  c.shelf.workspace_width_m = shelf.positive("workspace_width_m");
+  c.shelf.workspace_depth_m = shelf.positive("workspace_depth_m");
+  c.shelf.board_top_z_m = shelf.positive("board_top_z_m");
+  c.shelf.board_thickness_m = shelf.positive("board_thickness_m");
+  c.shelf.clear_height_m = shelf.positive("clear_height_m");
+  c.shelf.wall_thickness_m = shelf.positive("wall_thickness_m");
+  shelf.finish();
+  if (c.base.x_max_m + 0.5 * c.base.size_m[0] + c.base.shelf_gap_min_m > c.shelf.front_x_m + 1e-9)
+    throw UserError(path + ": base x_max_m brings the chassis closer to the shelf than allowed");
+
+  Section obj(root, "object", path);
+  c.object.radius_m = obj.positive("radius_m");
+  c.object.height_m = obj.positive("height_m");
+  c.object.clearance_m = obj.number("clearance_m");
+  c.object.grasp_height_m = obj.positive("grasp_height_m");
+  c.object.target_rgba = obj.array<4, float>("target_rgba");
+  c.object.obstacle_rgba = obj.array<4, float>("obstacle_rgba");
+  obj.finish();
+  if (c.object.clearance_m < 0) throw UserError(obj.context() + ": clearance_m must be >= 0");
+  if (c.object.height_m >= c.shelf.clear_height_m)
+    throw UserError(path + ": objects are taller than the free height of the shelf");
+
+  Section cor(root, "corridor", path);
+  c.corridor.yaw_min_rad = cor.number("yaw_min_deg") * kDegToRad;
+  c.corridor.yaw_max_rad = cor.number("yaw_max_deg") * kDegToRad;
+  c.corridor.yaw_step_rad = cor.positive("yaw_step_deg") * kDegToRad;
+  c.corridor.half_width_m = cor.positive("half_width_m");
+  cor.finish();
+  if (c.corridor.yaw_min_rad > c.corridor.yaw_max_rad)
+    throw UserError(cor.context() + ": yaw_min_deg > yaw_max_deg");
+
+  Section ren(root, "render", path);
+  c.render.offscreen_width_px = ren.integer("offscreen_width_px");
+  c.render.offscreen_height_px = ren.integer("offscreen_height_px");
+  ren.finish();
+  if (c.render.offscreen_width_px < 16 || c.render.offscreen_height_px < 16)
+    throw UserError(ren.context() + ": offscreen size must be at least 16 x 16");
+
+  for (const auto& item : root.items()) {
+    static const std::set<std::string> known = {"name",  "arm",    "gripper",  "base",
+                                                "shelf", "object", "corridor", "render"};
+    if (!known.count(item.key())) throw UserError(path + ": unknown section '" + item.key() + "'");
+  }
+  return c;
+}
+
+std::string defaultSceneConfigPath() {
+  if (const char* dir = std::getenv("ORTAMP_SCENES_DIR"))
+    return std::string(dir) + "/default_scene.json";
+  return std::string(ORTAMP_SCENES_DIR) + "/default_scene.json";
+}
+
+SceneConfig loadDefaultSceneConfig() { return loadSceneConfig(defaultSceneConfigPath()); }
+
+}  // namespace ortamp

@@ -1,0 +1,148 @@
+#include "sim/world.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "sim/errors.h"
+#include "sim/mujoco_guard.h"
+#include "sim/scene_builder.h"
+
+namespace ortamp {
+
+mjModel* compileMjcf(const std::string& xml, const std::string& name_for_errors) {
+  installMujocoHandlers();
+  // mjVFS holds 2000 file slots (about 2 MB): keep it off the stack.
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* file = "scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), file, static_cast<int>(xml.size())) != 0)
+    throw UserError(name_for_errors + ": cannot stage the MJCF in MuJoCo's virtual file system");
+  const int idx = mj_findFileVFS(vfs.get(), file);
+  std::memcpy(vfs->filedata[idx], xml.data(), xml.size());
+  char error[1000] = "";
+  mjModel* m = nullptr;
+  guardedMujocoCall([&] { m = mj_loadXML(file, vfs.get(), error, sizeof error); });
+  mj_deleteVFS(vfs.get());
+  if (!m) throw UserError(name_for_errors + ": MuJoCo could not compile the scene: " + error);
+  return m;
+}
+
+World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_objects_(num_objects) {
+  if (num_objects < 1) throw UserError("a world needs at least one object");
+  // Placeholder positions in a row at the front: setObjects moves them per mjData.
+  Instance row;
+  for (int i = 0; i < num_objects; ++i)
+    row.objects.push_back({scene.workspaceXMin() + scene.object.radius_m,
+                           scene.workspaceYMin() + scene.object.radius_m});
+  model_ = compileMjcf(buildSceneXml(scene, row), "scene '" + scene.name + "'");
+  base_qpos_ = model_->jnt_qposadr[mj_name2id(model_, mjOBJ_JOINT, kBaseJoint)];
+  for (int i = 0; i < 7; ++i) {
+    const int j = mj_name2id(model_, mjOBJ_JOINT, armJointName(i).c_str());
+    arm_qpos_[i] = model_->jnt_qposadr[j];
+  }
+  for (int i = 0; i < 2; ++i) {
+    const std::string name = "panda_finger_joint" + std::to_string(i + 1);
+    finger_qpos_[i] = model_->jnt_qposadr[mj_name2id(model_, mjOBJ_JOINT, name.c_str())];
+  }
+  held_geom_ = geomId(kHeldGeom);
+  for (int i = 0; i < num_objects; ++i) {
+    const int b = bodyId(objectBodyName(i));
+    object_mocap_.push_back(model_->body_mocapid[b]);
+    object_geom_.push_back(model_->body_geomadr[b]);
+  }
+}
+
+World::~World() { mj_deleteModel(model_); }
+
+MjDataPtr World::makeData() const {
+  MjDataPtr d(mj_makeData(model_));
+  if (!d) throw UserError("MuJoCo could not allocate mjData");
+  setBase(d.get(), scene_.base.x_nominal_m);
+  setArm(d.get(), scene_.arm.q_home_rad);
+  setGripperOpening(d.get(), scene_.gripper.stroke_m);
+  setHeldObject(d.get(), -1);
+  return d;
+}
+
+void World::setBase(mjData* d, double base_x_m) const { d->qpos[base_qpos_] = base_x_m; }
+
+void World::setArm(mjData* d, const ArmQ& q) const {
+  for (int i = 0; i < 7; ++i) d->qpos[arm_qpos_[i]] = q[i];
+}
+
+void World::setGripperOpening(mjData* d, double opening_m) const {
+  for (int i = 0; i < 2; ++i) d->qpos[finger_qpos_[i]] = 0.5 * opening_m;
+}
+
+void World::setObjects(mjData* d, const std::vector<ObjectXY>& objects) const {
+  if (static_cast<int>(objects.size()) != num_objects_)
+    throw UserError("the world has " + std::to_string(num_objects_) + " objects, got " +
+                    std::to_string(objects.size()));
+  const double z = scene_.shelf.board_top_z_m + 0.5 * scene_.object.height_m;
+  for (int i = 0; i < num_objects_; ++i) {
+    double* p = d->mocap_pos + 3 * object_mocap_[i];
+    p[0] = objects[i].x_m;
+    p[1] = objects[i].y_m;
+    p[2] = z;
+  }
+}
+
+void World::setHeldObject(mjData* d, int object) const {
+  if (object < -1 || object >= num_objects_)
+    throw UserError("held object " + std::to_string(object) + " does not exist");
+  d->userdata[0] = object;
+}
+
+int World::heldObject(const mjData* d) const { return static_cast<int>(d->userdata[0]); }
+
+void World::updatePoses(mjData* d) const {
+  mj_kinematics(model_, d);
+  // Whichever of the pair (object on the board, its copy in the hand) is inactive goes far below
+  // the floor, where nothing can touch it.
+  const int held = heldObject(d);
+  const int hidden = held >= 0 ? object_geom_[held] : held_geom_;
+  double* p = d->geom_xpos + 3 * hidden;
+  p[0] = 0;
+  p[1] = 0;
+  p[2] = -50.0 - hidden;  // distinct spots, so two hidden geoms never meet
+}
+
+CollisionReport World::collide(mjData* d, double tolerance_m) const {
+  updatePoses(d);
+  d->warning[mjWARN_CONTACTFULL].number = 0;
+  guardedMujocoCall([&] { mj_collision(model_, d); });
+  if (d->warning[mjWARN_CONTACTFULL].number > 0)
+    throw UserError("MuJoCo's contact buffer overflowed; raise nconmax in the scene");
+  CollisionReport r;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    if (c.dist >= -tolerance_m) continue;
+    if (r.penetrating_contacts++ == 0) {
+      const char* a = mj_id2name(model_, mjOBJ_GEOM, c.geom1);
+      const char* b = mj_id2name(model_, mjOBJ_GEOM, c.geom2);
+      // Unnamed geoms (link capsules) are named by their body.
+      const auto label = [&](const char* n, int g) {
+        if (n) return std::string(n);
+        const char* body = mj_id2name(model_, mjOBJ_BODY, model_->geom_bodyid[g]);
+        return std::string(body ? body : "geom") + "#" + std::to_string(g);
+      };
+      r.first_pair = label(a, c.geom1) + "|" + label(b, c.geom2);
+    }
+    r.deepest_m = std::min(r.deepest_m, static_cast<double>(c.dist));
+  }
+  return r;
+}
+
+int World::geomId(const std::string& name) const {
+  const int id = mj_name2id(model_, mjOBJ_GEOM, name.c_str());
+  if (id < 0) throw UserError("the scene has no geom '" + name + "'");
+  return id;
+}
+
+int World::bodyId(const std::string& name) const {
+  const int id = mj_name2id(model_, mjOBJ_BODY, name.c_str());
+  if (id < 0) throw UserError("the scene has no body '" + name + "'");
+  return id;
+}
+
+}  // namespace ortamp

@@ -1,0 +1,86 @@
+// The compiled MuJoCo scene for N objects: one const mjModel shared by all threads, and per-thread
+// mjData made by makeData(). The robot pose, the object positions and which object is held live
+// in mjData (qpos, mocap_pos, userdata[0]), never in the model.
+//
+// Thread rules: a World is immutable after construction; every method is const and may be called
+// from many threads at once as long as each thread passes its own mjData.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/instance.h"
+#include "sim/scene_config.h"
+
+namespace ortamp {
+
+struct MjDataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+using MjDataPtr = std::unique_ptr<mjData, MjDataDeleter>;
+
+using ArmQ = std::array<double, 7>;
+
+struct CollisionReport {
+  int penetrating_contacts = 0;  // contacts deeper than the tolerance between pairs that matter
+  double deepest_m = 0;          // most negative distance seen (0 when none)
+  std::string first_pair;        // "geomA|geomB" of the first penetrating contact, for causes
+  bool inCollision() const { return penetrating_contacts > 0; }
+};
+
+class World {
+ public:
+  // Compiles the MJCF for N objects (placed in a row until setObjects). Throws UserError.
+  World(const SceneConfig& scene, int num_objects);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const mjModel* model() const { return model_; }
+  const SceneConfig& scene() const { return scene_; }
+  int numObjects() const { return num_objects_; }
+
+  MjDataPtr makeData() const;
+
+  void setBase(mjData* d, double base_x_m) const;
+  void setArm(mjData* d, const ArmQ& q_rad) const;
+  void setGripperOpening(mjData* d, double opening_m) const;  // both fingers, 0..stroke
+  void setObjects(mjData* d, const std::vector<ObjectXY>& objects) const;
+  // The object carried by the gripper (an index into the objects), or -1 for none.
+  void setHeldObject(mjData* d, int object) const;
+  int heldObject(const mjData* d) const;
+
+  // Kinematics of the current state, with the held object riding in the hand: after this,
+  // geom poses in d are what a collision pass or a render should see.
+  void updatePoses(mjData* d) const;
+
+  // One collision pass: poses, then MuJoCo's collision detection, then contacts counted only if
+  // deeper than `tolerance_m` (resting contacts sit at distance ~0). Throws UserError if
+  // MuJoCo's contact buffer overflowed, since the verdict would then be unreliable.
+  CollisionReport collide(mjData* d, double tolerance_m = 5e-4) const;
+
+  int geomId(const std::string& name) const;  // throws if missing
+  int bodyId(const std::string& name) const;
+  int baseQposAdr() const { return base_qpos_; }
+  const std::array<int, 7>& armQposAdr() const { return arm_qpos_; }
+
+ private:
+  SceneConfig scene_;
+  int num_objects_;
+  mjModel* model_ = nullptr;
+  int base_qpos_ = -1;
+  std::array<int, 7> arm_qpos_{};
+  std::array<int, 2> finger_qpos_{};
+  int held_geom_ = -1;
+  std::vector<int> object_mocap_;  // mocap index per object
+  std::vector<int> object_geom_;   // geom id per object
+};
+
+// Compiles MJCF text into a model; throws UserError with MuJoCo's message.
+mjModel* compileMjcf(const std::string& xml, const std::string& name_for_errors);
+
+}  // namespace ortamp

@@ -1,0 +1,117 @@
+// The `ortamp` executable end to end: subcommands work, bad input is one line and a non-zero exit.
+#include <gtest/gtest.h>
+
+#include <mujoco/mujoco.h>
+
+#include "sim/instance.h"
+#include "tests/test_support.h"
+
+namespace ortamp {
+namespace {
+
+using testing_support::runCommand;
+
+const std::string kCli = ORTAMP_CLI;
+
+int lineCount(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+TEST(Cli, HelpListsTheSubcommands) {
+  const auto r = runCommand(kCli + " --help");
+  EXPECT_EQ(r.status, 0);
+  for (const char* sub : {"instances", "export", "render"})
+    EXPECT_NE(r.output.find(sub), std::string::npos) << sub;
+}
+
+TEST(Cli, InstancesWritesDeterministicSets) {
+  const std::string dir = testing_support::tempDir("cli_instances");
+  auto r = runCommand(kCli + " instances --objects 5,7 --count 3 --seed 9 --out " + dir + "/a");
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = runCommand(kCli + " instances --objects 5,7 --count 3 --seed 9 --out " + dir + "/b");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(runCommand("cmp " + dir + "/a/n05.json " + dir + "/b/n05.json").status, 0);
+  EXPECT_EQ(runCommand("cmp " + dir + "/a/n07.json " + dir + "/b/n07.json").status, 0);
+  const InstanceSet set = readInstanceSetFile(testing_support::defaultScene(), dir + "/a/n07.json");
+  EXPECT_EQ(set.instances.size(), 3u);
+  EXPECT_EQ(set.num_objects, 7);
+}
+
+TEST(Cli, ExportWritesAModelMuJoCoLoadsAsItIs) {
+  const std::string dir = testing_support::tempDir("cli_export");
+  const std::string set = std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n10.json";
+  const auto r =
+      runCommand(kCli + " export --instance " + set + " --index 4 --out " + dir + "/s.xml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  char error[1000] = "";
+  mjModel* m = mj_loadXML((dir + "/s.xml").c_str(), nullptr, error, sizeof error);
+  ASSERT_NE(m, nullptr) << error;
+  EXPECT_EQ(m->nmocap, 10);
+  EXPECT_GE(mj_name2id(m, mjOBJ_BODY, "object_9"), 0);
+  // The exported positions are the instance's.
+  const InstanceSet s = readInstanceSetFile(testing_support::defaultScene(), set);
+  const int b = mj_name2id(m, mjOBJ_BODY, "object_3");
+  EXPECT_NEAR(m->body_pos[3 * b], s.instances[4].objects[3].x_m, 1e-8);
+  EXPECT_NEAR(m->body_pos[3 * b + 1], s.instances[4].objects[3].y_m, 1e-8);
+  mj_deleteModel(m);
+}
+
+TEST(Cli, RenderWritesAPngOfTheRequestedSize) {
+  const std::string dir = testing_support::tempDir("cli_render");
+  const auto r =
+      runCommand(kCli + " render --objects 10 --seed 3 --width 200 --height 150 --view top --out " +
+                 dir + "/s.png");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto id = runCommand("file " + dir + "/s.png");
+  EXPECT_NE(id.output.find("200 x 150"), std::string::npos) << id.output;
+}
+
+struct BadCase {
+  const char* args;
+  const char* needle;
+};
+
+TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
+  const std::string dir = testing_support::tempDir("cli_bad");
+  runCommand("echo '{\"objects\": [' > " + dir + "/broken.json");
+  runCommand("echo '{\"arm\": 3}' > " + dir + "/scene.json");
+  const BadCase cases[] = {
+      {"frobnicate", "frobnicate"},
+      {"render --objects 10 --bogus 1 --out x.png", "bogus"},
+      {"render --objects ten --out x.png", "ten"},
+      {"render --objects 10 --width -5 --out x.png", "width"},
+      {"render --objects 10 --view side --out x.png", "side"},
+      {"render --out x.png", "no instance"},
+      {"render --instance /nonexistent.json --out x.png", "cannot open"},
+      {"render --instance BROKEN --out x.png", "malformed JSON"},
+      {"render --objects 200 --out x.png", "cannot fit"},
+      {"render --objects 5 --width 4000 --height 100 --out x.png", "offscreen buffer"},
+      {"render --objects 5 --scene SCENE --out x.png", "section 'arm'"},
+      {"export --instance BENCH --index 99 --out x.xml", "--index 99"},
+      {"instances --objects 5,x --out OUT", "'x' is not a positive integer"},
+      {"instances --objects 5 --count 0 --out OUT", "count"},
+      {"render --objects 5 --out /nonexistent/dir/x.png", "cannot write"},
+  };
+  for (const BadCase& c : cases) {
+    std::string args = c.args;
+    const auto sub = [&](const std::string& key, const std::string& value) {
+      const size_t at = args.find(key);
+      if (at != std::string::npos) args.replace(at, key.size(), value);
+    };
+    sub("BROKEN", dir + "/broken.json");
+    sub("SCENE", dir + "/scene.json");
+    sub("BENCH", std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json");
+    sub("OUT", dir + "/out");
+    const auto r = runCommand("cd " + dir + " && timeout 60 " + kCli + " " + args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_LT(r.status, 124) << args << ": a crash or a hang, not an error exit";
+    EXPECT_EQ(lineCount(r.output), 1) << args << " -> " << r.output;
+    EXPECT_NE(r.output.find("error"), std::string::npos) << args << " -> " << r.output;
+    EXPECT_NE(r.output.find(c.needle), std::string::npos) << args << " -> " << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace ortamp

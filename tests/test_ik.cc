@@ -1,0 +1,226 @@
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "sim/arm_kinematics.h"
+#include "sim/ik.h"
+#include "sim/scene_config.h"
+
+namespace ortamp {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+using Joints = std::array<double, 7>;
+
+// The values of scenes/default_scene.json, spelled out so this test does not depend on the loader.
+ArmConfig pandaArm(std::array<double, 3> mount = {0.30, 0.0, 0.39}) {
+  ArmConfig arm;
+  arm.dh_a_m = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
+  arm.dh_d_m = {0.333, 0, 0.316, 0, 0.384, 0, 0};
+  arm.dh_alpha_rad = {0, -kPi / 2, kPi / 2, kPi / 2, -kPi / 2, kPi / 2, kPi / 2};
+  arm.flange_d_m = 0.107;
+  arm.q_min_rad = {-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
+  arm.q_max_rad = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
+  arm.q_home_rad = {0, -0.785, 0, -2.356, 0, 1.571, 0.785};
+  arm.mount_in_base_m = mount;
+  return arm;
+}
+
+GripperConfig gripper() {
+  GripperConfig g;
+  g.flange_to_tcp_m = 0.14;
+  return g;
+}
+
+Joints randomInLimits(std::mt19937_64& rng, const ArmConfig& arm) {
+  Joints q;
+  for (int i = 0; i < 7; ++i) {
+    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    q[i] = arm.q_min_rad[i] + u * (arm.q_max_rad[i] - arm.q_min_rad[i]);
+  }
+  return q;
+}
+
+// Unweighted side-grasp errors recomputed from the FK, independently of the solver.
+void graspErrors(const ArmKinematics& kin, const GraspPose& t, double base_x, const Joints& q,
+                 double* pos, double* ang) {
+  const Eigen::Isometry3d T = kin.tcpPose(base_x, q);
+  const Eigen::Vector3d a(std::cos(t.yaw_rad), std::sin(t.yaw_rad), 0.0);
+  const Eigen::Vector3d z = T.linear().col(2);
+  const Eigen::Vector3d y = T.linear().col(1);
+  *pos = (T.translation() - t.tcp_world_m).norm();
+  *ang = std::max(std::acos(std::clamp(z.dot(a), -1.0, 1.0)), std::abs(std::asin(y.z())));
+}
+
+TEST(ArmKinematics, ZeroConfigurationFlange) {
+  const ArmKinematics kin(pandaArm({0, 0, 0}), gripper());
+  const Joints q{};
+  const Eigen::Isometry3d F = kin.flangePose(0.0, q);
+  EXPECT_NEAR(F.translation().x(), 0.088, 1e-12);
+  EXPECT_NEAR(F.translation().y(), 0.0, 1e-12);
+  EXPECT_NEAR(F.translation().z(), 0.926, 1e-12);
+  // At q = 0 the flange z axis points straight down.
+  EXPECT_NEAR(F.linear().col(2).z(), -1.0, 1e-12);
+  // Link frames at q = 0: link 1 at 0.333, link 3 at 0.649, link 5 at (0, 0, 1.033).
+  EXPECT_NEAR(kin.linkPose(0.0, q, 1).translation().z(), 0.333, 1e-12);
+  EXPECT_NEAR(kin.linkPose(0.0, q, 3).translation().z(), 0.649, 1e-12);
+  EXPECT_NEAR((kin.linkPose(0.0, q, 5).translation() - Eigen::Vector3d(0, 0, 1.033)).norm(), 0.0,
+              1e-12);
+  // TCP = flange + 0.14 along the (downward) flange z; hand = flange rotated by -pi/4 about z.
+  const Eigen::Isometry3d T = kin.tcpPose(0.0, q);
+  EXPECT_NEAR((T.translation() - Eigen::Vector3d(0.088, 0, 0.926 - 0.14)).norm(), 0.0, 1e-12);
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(-kPi / 4, Eigen::Vector3d::UnitZ()).matrix();
+  EXPECT_NEAR((T.linear() - F.linear() * Rz).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((kin.handPose(0.0, q).translation() - F.translation()).norm(), 0.0, 1e-12);
+}
+
+TEST(ArmKinematics, MountAndBaseOffset) {
+  const ArmKinematics kin0(pandaArm({0, 0, 0}), gripper());
+  const ArmKinematics kin(pandaArm(), gripper());
+  const Joints q{0.1, -0.3, 0.2, -1.8, 0.4, 1.6, -0.5};
+  const Eigen::Vector3d shift(0.25 + 0.30, 0.0, 0.39);
+  EXPECT_NEAR((kin.linkPose(0.25, q, 0).translation() - shift).norm(), 0.0, 1e-15);
+  for (int i = 0; i <= 7; ++i) {
+    const Eigen::Isometry3d A = kin.linkPose(0.25, q, i);
+    const Eigen::Isometry3d B = kin0.linkPose(0.0, q, i);
+    EXPECT_NEAR((A.translation() - B.translation() - shift).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((A.linear() - B.linear()).norm(), 0.0, 1e-12);
+  }
+  EXPECT_TRUE(kin.withinLimits(q));
+  EXPECT_FALSE(kin.withinLimits(Joints{}));  // joint 4 must stay below -0.0698
+}
+
+TEST(PandaIk, FullPoseFromRandomSeeds) {
+  const ArmConfig arm = pandaArm();
+  // Random targets include configurations pressed against several joint limits at once, where
+  // the bounded LM needs more starts than the default eight (958 / 1000 with 8, 998 with 30).
+  IkOptions options;
+  options.max_restarts = 30;
+  const PandaIk ik(arm, gripper(), options);
+  std::mt19937_64 rng(12345);
+  const double base_x = 0.1;
+  int solved = 0;
+  const int n = 1000;
+  for (int k = 0; k < n; ++k) {
+    const Joints q_true = randomInLimits(rng, arm);
+    const Joints q_seed = randomInLimits(rng, arm);
+    const Eigen::Isometry3d target = ik.kinematics().tcpPose(base_x, q_true);
+    const IkResult r = ik.solvePose(target, base_x, q_seed);
+    if (!r.success) continue;
+    ++solved;
+    const Eigen::Isometry3d got = ik.kinematics().tcpPose(base_x, r.q_rad);
+    EXPECT_LE((got.translation() - target.translation()).norm(), 1e-3);
+    EXPECT_LE(Eigen::AngleAxisd(target.linear().transpose() * got.linear()).angle(), 0.01);
+    EXPECT_TRUE(ik.kinematics().withinLimits(r.q_rad));
+  }
+  std::printf("full pose: %d / %d solved\n", solved, n);
+  EXPECT_GE(solved, 990);
+}
+
+// At z = 0.72 the TCP is at the height of the Panda's shoulder (link0 at 0.39 + 0.333), and a
+// horizontal approach pointing radially away from link0 there is out of reach within the joint
+// limits (joint 4 runs into its -3.07 stop). A brute-force search (60 M random in-limit
+// configurations, each near match refined by this IK) finds 143 of the 180 interior targets
+// feasible (79 %), so the bound below is set against that ceiling, not against 100 %.
+TEST(PandaIk, SideGraspsBeforeTheShelf) {
+  const ArmConfig arm = pandaArm();
+  IkOptions options;
+  options.max_restarts = 64;
+  const PandaIk ik(arm, gripper(), options);
+  const double base_x = 0.2;
+  int total = 0, solved = 0, interior = 0, interior_solved = 0;
+  for (int ix = 0; ix <= 6; ++ix) {
+    for (int iy = -6; iy <= 6; ++iy) {
+      for (int iw = -2; iw <= 2; ++iw) {
+        const double x = 0.85 + 0.05 * ix;
+        const double y = 0.05 * iy;
+        const GraspPose t{Eigen::Vector3d(x, y, 0.72), iw * 15.0 * kPi / 180.0};
+        const IkResult r = ik.solve(t, base_x, arm.q_home_rad);
+        const bool in = x <= 1.0 + 1e-9 && std::abs(y) <= 0.2 + 1e-9;
+        ++total;
+        interior += in;
+        if (!r.success) continue;
+        ++solved;
+        interior_solved += in;
+        double pos, ang;
+        graspErrors(ik.kinematics(), t, base_x, r.q_rad, &pos, &ang);
+        EXPECT_LE(pos, 1e-3);
+        EXPECT_LE(ang, 0.01);
+        EXPECT_NEAR(pos, r.position_error_m, 1e-12);
+        EXPECT_NEAR(ang, r.angle_error_rad, 1e-6);
+        EXPECT_TRUE(ik.kinematics().withinLimits(r.q_rad));
+      }
+    }
+  }
+  std::printf("side grasps: %d / %d solved overall, %d / %d in the interior\n", solved, total,
+              interior_solved, interior);
+  EXPECT_GE(interior_solved, 0.75 * interior);
+}
+
+TEST(PandaIk, Deterministic) {
+  const ArmConfig arm = pandaArm();
+  const PandaIk ik(arm, gripper());
+  // A target the warm start cannot reach from this seed, so the restarts are exercised too.
+  const GraspPose t{Eigen::Vector3d(1.05, -0.15, 0.72), 0.2};
+  const Joints seed{2.5, 1.5, -2.5, -0.2, 2.5, 0.1, -2.5};
+  const IkResult a = ik.solve(t, 0.2, seed);
+  const IkResult b = ik.solve(t, 0.2, seed);
+  IkResult c;
+  std::thread th([&] { c = ik.solve(t, 0.2, seed); });
+  th.join();
+  EXPECT_EQ(std::memcmp(a.q_rad.data(), b.q_rad.data(), sizeof(a.q_rad)), 0);
+  EXPECT_EQ(std::memcmp(a.q_rad.data(), c.q_rad.data(), sizeof(a.q_rad)), 0);
+  EXPECT_EQ(a.restarts_used, b.restarts_used);
+  EXPECT_EQ(a.success, c.success);
+
+  const Eigen::Isometry3d P = ik.kinematics().tcpPose(0.2, arm.q_home_rad);
+  const IkResult d = ik.solvePose(P, 0.2, seed);
+  const IkResult e = ik.solvePose(P, 0.2, seed);
+  EXPECT_EQ(std::memcmp(d.q_rad.data(), e.q_rad.data(), sizeof(d.q_rad)), 0);
+}
+
+TEST(PandaIk, WarmStartNeedsNoRestart) {
+  const ArmConfig arm = pandaArm();
+  const PandaIk ik(arm, gripper());
+  const double base_x = 0.2;
+  int checked = 0;
+  for (int ix = 0; ix <= 2; ++ix) {
+    for (int iy = -3; iy <= 3; ++iy) {
+      for (int iw = -2; iw <= 2; ++iw) {
+        const GraspPose t{Eigen::Vector3d(0.95 + 0.05 * ix, 0.05 * iy, 0.72),
+                          iw * 15.0 * kPi / 180.0};
+        const IkResult r0 = ik.solve(t, base_x, arm.q_home_rad);
+        if (!r0.success) continue;
+        // A seed pressed against a joint stop is a different matter: the projected LM step can
+        // stall there, and a 1 cm move may leave the reachable set altogether. Warm starts are
+        // promised for seeds inside the limits.
+        bool clear = true;
+        for (int i = 0; i < 7; ++i) {
+          clear = clear && r0.q_rad[i] > arm.q_min_rad[i] + 0.05 &&
+                  r0.q_rad[i] < arm.q_max_rad[i] - 0.05;
+        }
+        if (!clear) continue;
+        for (const Eigen::Vector3d& step :
+             {Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d(0, -0.01, 0),
+              Eigen::Vector3d(0, 0, 0.01)}) {
+          const GraspPose t1{t.tcp_world_m + step, t.yaw_rad};
+          const IkResult r1 = ik.solve(t1, base_x, r0.q_rad);
+          EXPECT_TRUE(r1.success);
+          EXPECT_EQ(r1.restarts_used, 0);
+          ++checked;
+        }
+      }
+    }
+  }
+  std::printf("warm starts checked: %d\n", checked);
+  EXPECT_GE(checked, 60);
+}
+
+}  // namespace
+}  // namespace ortamp

@@ -1,0 +1,157 @@
+// Instances: seeded generation, non-overlap, blocked target, JSON round trip, bad files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/errors.h"
+#include "sim/instance.h"
+#include "sim/json_io.h"
+#include "tests/test_support.h"
+
+namespace ortamp {
+namespace {
+
+using testing_support::defaultScene;
+
+TEST(Instance, SameSeedGivesTheIdenticalInstance) {
+  const SceneConfig scene = defaultScene();
+  for (int n : {5, 10, 15}) {
+    const Instance a = generateInstance(scene, n, 42);
+    const Instance b = generateInstance(scene, n, 42);
+    ASSERT_EQ(a.numObjects(), n);
+    ASSERT_EQ(b.numObjects(), n);
+    for (int i = 0; i < n; ++i) {
+      EXPECT_EQ(a.objects[i].x_m, b.objects[i].x_m);  // bit for bit
+      EXPECT_EQ(a.objects[i].y_m, b.objects[i].y_m);
+    }
+    const Instance c = generateInstance(scene, n, 43);
+    EXPECT_NE(a.objects[0].x_m, c.objects[0].x_m);
+  }
+}
+
+TEST(Instance, GoldenValuesPinTheGeneratorAcrossMachines) {
+  // If this fails, the generator changed and every stored instance set would differ: bump the
+  // instance format instead of editing these numbers.
+  const Instance a = generateInstance(defaultScene(), 5, 1);
+  const InstanceSet kept = readInstanceSetFile(
+      defaultScene(), std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json");
+  const Instance first = generateInstance(defaultScene(), 5, instanceSeed(kept.seed, 5, 0));
+  ASSERT_EQ(first.numObjects(), kept.instances[0].numObjects());
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(first.objects[i].x_m, kept.instances[0].objects[i].x_m);
+    EXPECT_EQ(first.objects[i].y_m, kept.instances[0].objects[i].y_m);
+  }
+  EXPECT_EQ(a.seed, 1u);
+}
+
+TEST(Instance, KeptSetsAreRegeneratedExactlyFromTheirSeed) {
+  const SceneConfig scene = defaultScene();
+  for (int n : {5, 10, 15}) {
+    const std::string path =
+        std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/" + instanceSetFileName(n);
+    const InstanceSet kept = readInstanceSetFile(scene, path);
+    EXPECT_EQ(kept.instances.size(), 50u);
+    const InstanceSet fresh = generateInstanceSet(scene, n, 50, kept.seed);
+    EXPECT_EQ(instanceSetToJson(fresh), instanceSetToJson(kept)) << path;
+  }
+}
+
+TEST(Instance, ObjectsAreInsideTheWorkspaceAndApartByTheClearance) {
+  const SceneConfig scene = defaultScene();
+  const double r = scene.object.radius_m, gap = scene.object.clearance_m;
+  for (uint64_t seed = 0; seed < 200; ++seed) {
+    const Instance inst = generateInstance(scene, 15, seed);
+    for (int i = 0; i < 15; ++i) {
+      const ObjectXY& p = inst.objects[i];
+      EXPECT_GE(p.x_m - r, scene.workspaceXMin() + gap - 1e-12);
+      EXPECT_LE(p.x_m + r, scene.workspaceXMax() - gap + 1e-12);
+      EXPECT_GE(p.y_m - r, scene.workspaceYMin() + gap - 1e-12);
+      EXPECT_LE(p.y_m + r, scene.workspaceYMax() - gap + 1e-12);
+      for (int j = 0; j < i; ++j)
+        EXPECT_GE(std::hypot(p.x_m - inst.objects[j].x_m, p.y_m - inst.objects[j].y_m),
+                  2 * r + gap);
+    }
+  }
+}
+
+TEST(Instance, TargetIsBlockedByDefaultAndFreeWhenAllowed) {
+  const SceneConfig scene = defaultScene();
+  for (uint64_t seed = 0; seed < 100; ++seed)
+    EXPECT_FALSE(graspableByCorridor(scene, generateInstance(scene, 5, seed).objects, 0));
+  GeneratorOptions any;
+  any.require_target_blocked = false;
+  int graspable = 0;
+  for (uint64_t seed = 0; seed < 100; ++seed)
+    graspable += graspableByCorridor(scene, generateInstance(scene, 5, seed, any).objects, 0);
+  EXPECT_GT(graspable, 30) << "most sparse uniform instances leave the target free";
+}
+
+TEST(Instance, CorridorTestAgainstHandPlacedCases) {
+  const SceneConfig scene = defaultScene();
+  const double front = scene.shelf.front_x_m;
+  // Alone in the middle: graspable.
+  EXPECT_TRUE(graspableByCorridor(scene, {{front + 0.2, 0.0}}, 0));
+  // One obstacle right in front: blocks all yaws (corridors overlap near the target).
+  EXPECT_FALSE(graspableByCorridor(scene, {{front + 0.3, 0.0}, {front + 0.2, 0.0}}, 0));
+  // An obstacle directly behind does not block: the fingers pass at its sides.
+  EXPECT_TRUE(graspableByCorridor(scene, {{front + 0.2, 0.0}, {front + 0.3, 0.0}}, 0));
+  // Obstacle well to the side, in front: only the corridors towards it are blocked.
+  EXPECT_TRUE(graspableByCorridor(scene, {{front + 0.3, 0.0}, {front + 0.15, 0.15}}, 0));
+  // The obstacle in front is graspable itself.
+  EXPECT_TRUE(graspableByCorridor(scene, {{front + 0.3, 0.0}, {front + 0.2, 0.0}}, 1));
+}
+
+TEST(Instance, JsonRoundTripIsExact) {
+  const SceneConfig scene = defaultScene();
+  const Instance a = generateInstance(scene, 10, 99);
+  const Instance b = instanceFromJsonText(scene, instanceToJson(a), "mem");
+  ASSERT_EQ(b.numObjects(), 10);
+  EXPECT_EQ(b.seed, a.seed);
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_EQ(a.objects[i].x_m, b.objects[i].x_m);
+    EXPECT_EQ(a.objects[i].y_m, b.objects[i].y_m);
+  }
+  const std::string dir = testing_support::tempDir("instance_json");
+  const InstanceSet set = generateInstanceSet(scene, 5, 3, 11);
+  writeInstanceSetFile(set, dir + "/n05.json");
+  EXPECT_EQ(instanceSetToJson(readInstanceSetFile(scene, dir + "/n05.json")),
+            instanceSetToJson(set));
+}
+
+TEST(Instance, BadInputIsAOneLineUserError) {
+  const SceneConfig scene = defaultScene();
+  const auto expectError = [&](const std::string& json, const std::string& needle) {
+    try {
+      instanceFromJsonText(scene, json, "case");
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const UserError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expectError("{\"objects\": [", "malformed JSON");
+  expectError("{}", "missing array 'objects'");
+  expectError("{\"objects\": []}", "at least one object");
+  expectError("{\"objects\": [{\"x\": 1.0}]}", "missing key 'y'");
+  expectError("{\"objects\": [{\"x\": \"a\", \"y\": 0}]}", "'x' must be a number");
+  expectError("{\"objects\": [{\"x\": 0.1, \"y\": 0}]}", "outside the workspace");
+  expectError("{\"objects\": [{\"x\": 1.0, \"y\": 0}, {\"x\": 1.01, \"y\": 0}]}",
+              "overlaps object 0");
+  expectError("{\"num_objects\": 3, \"objects\": [{\"x\": 1.0, \"y\": 0}]}",
+              "'num_objects' says 3");
+  EXPECT_THROW(readInstanceFile(scene, "/nonexistent/instance.json"), UserError);
+  EXPECT_THROW(generateInstance(scene, 0, 1), UserError);
+  try {
+    generateInstance(scene, 200, 1);
+    ADD_FAILURE() << "200 objects fit?";
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot fit"), std::string::npos) << e.what();
+  }
+  // A count that fits by area but not with a blocked target within the attempt budget ends.
+  GeneratorOptions few;
+  few.max_attempts = 1;
+  few.max_tries_per_object = 1;
+  EXPECT_THROW(generateInstance(scene, 40, 5, few), UserError);
+}
+
+}  // namespace
+}  // namespace ortamp

@@ -1,0 +1,218 @@
+// The MJCF scene: forward kinematics against Franka's modified DH chain, naming, collisions.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "sim/errors.h"
+#include "sim/scene_builder.h"
+#include "sim/world.h"
+#include "tests/test_support.h"
+
+namespace ortamp {
+namespace {
+
+using testing_support::defaultScene;
+
+// Franka's published modified DH parameters, written out here rather than read from the scene
+// configuration, so the test also catches a wrong configuration.
+const double kA[7] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
+const double kD[7] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
+const double kAlpha[7] = {0, -M_PI / 2, M_PI / 2, M_PI / 2, -M_PI / 2, M_PI / 2, M_PI / 2};
+const double kFlangeD = 0.107;
+
+// T_{i-1,i} = Rx(alpha) Tx(a) Rz(q) Tz(d), Craig's convention.
+Eigen::Isometry3d dhStep(double a, double d, double alpha, double q) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.rotate(Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX()));
+  t.translate(Eigen::Vector3d(a, 0, 0));
+  t.rotate(Eigen::AngleAxisd(q, Eigen::Vector3d::UnitZ()));
+  t.translate(Eigen::Vector3d(0, 0, d));
+  return t;
+}
+
+Eigen::Isometry3d bodyPose(const mjData* d, int body) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() =
+      Eigen::Vector3d(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]);
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = d->xmat[9 * body + 3 * i + j];
+  t.linear() = r;
+  return t;
+}
+
+double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle();
+}
+
+TEST(Scene, ForwardKinematicsMatchesModifiedDhAtRandomConfigurations) {
+  const SceneConfig scene = defaultScene();
+  World world(scene, 5);
+  MjDataPtr d = world.makeData();
+  std::mt19937_64 rng(7);
+  double worst_pos = 0, worst_rot = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    ArmQ q;
+    for (int i = 0; i < 7; ++i) {
+      const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+      q[i] = scene.arm.q_min_rad[i] + u * (scene.arm.q_max_rad[i] - scene.arm.q_min_rad[i]);
+    }
+    const double base_x = scene.base.x_min_m + (scene.base.x_max_m - scene.base.x_min_m) *
+                                                   static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    world.setBase(d.get(), base_x);
+    world.setArm(d.get(), q);
+    mj_kinematics(world.model(), d.get());
+
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.translation() = Eigen::Vector3d(base_x + scene.arm.mount_in_base_m[0],
+                                      scene.arm.mount_in_base_m[1], scene.arm.mount_in_base_m[2]);
+    const Eigen::Isometry3d link0 = bodyPose(d.get(), world.bodyId("panda_link0"));
+    ASSERT_LT((link0.translation() - t.translation()).norm(), 1e-9);
+    for (int i = 0; i < 7; ++i) {
+      t = t * dhStep(kA[i], kD[i], kAlpha[i], q[i]);
+      const Eigen::Isometry3d mj = bodyPose(d.get(), world.bodyId(armLinkName(i + 1)));
+      worst_pos = std::max(worst_pos, (mj.translation() - t.translation()).norm());
+      worst_rot = std::max(worst_rot, rotationAngle(mj.linear(), t.linear()));
+    }
+    // The flange, and Franka's hand turned -45 deg about the flange z axis.
+    Eigen::Isometry3d hand = t * Eigen::Translation3d(0, 0, kFlangeD) *
+                             Eigen::AngleAxisd(-M_PI / 4, Eigen::Vector3d::UnitZ());
+    const Eigen::Isometry3d mj_hand = bodyPose(d.get(), world.bodyId("panda_hand"));
+    worst_pos = std::max(worst_pos, (mj_hand.translation() - hand.translation()).norm());
+    worst_rot = std::max(worst_rot, rotationAngle(mj_hand.linear(), hand.linear()));
+  }
+  EXPECT_LT(worst_pos, 1e-3) << "worst position error (m)";
+  EXPECT_LT(worst_rot, 1e-3) << "worst orientation error (rad)";
+  // In fact they agree to rounding; a slip in the chain shows as centimetres.
+  EXPECT_LT(worst_pos, 1e-9);
+}
+
+TEST(Scene, FlangeAtZeroConfigurationIsWhereFrankaDocumentsIt) {
+  const SceneConfig scene = defaultScene();
+  World world(scene, 1);
+  MjDataPtr d = world.makeData();
+  world.setBase(d.get(), 0.0);
+  world.setArm(d.get(), ArmQ{});
+  mj_kinematics(world.model(), d.get());
+  const Eigen::Isometry3d hand = bodyPose(d.get(), world.bodyId("panda_hand"));
+  const auto& m = scene.arm.mount_in_base_m;
+  // q = 0: flange at x = 0.088, z = 0.333 + 0.316 + 0.384 - 0.107 in panda_link0, pointing down.
+  EXPECT_NEAR(hand.translation().x(), m[0] + 0.088, 1e-9);
+  EXPECT_NEAR(hand.translation().y(), m[1], 1e-9);
+  EXPECT_NEAR(hand.translation().z(), m[2] + 0.926, 1e-9);
+  EXPECT_NEAR(hand.linear().col(2).z(), -1.0, 1e-9);
+}
+
+TEST(Scene, UsesFrankaNamesAndJointLimits) {
+  const SceneConfig scene = defaultScene();
+  World world(scene, 3);
+  const mjModel* m = world.model();
+  EXPECT_GE(mj_name2id(m, mjOBJ_JOINT, "base_x"), 0);
+  for (int i = 0; i < 7; ++i) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, armJointName(i).c_str());
+    ASSERT_GE(j, 0) << armJointName(i);
+    EXPECT_TRUE(m->jnt_limited[j]);
+    EXPECT_DOUBLE_EQ(m->jnt_range[2 * j], scene.arm.q_min_rad[i]);
+    EXPECT_DOUBLE_EQ(m->jnt_range[2 * j + 1], scene.arm.q_max_rad[i]);
+  }
+  const int q4 = mj_name2id(m, mjOBJ_JOINT, "panda_joint4");
+  EXPECT_DOUBLE_EQ(m->jnt_range[2 * q4], -3.0718);
+  EXPECT_DOUBLE_EQ(m->jnt_range[2 * q4 + 1], -0.0698);
+  for (const char* name : {"panda_finger_joint1", "panda_finger_joint2"}) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, name);
+    ASSERT_GE(j, 0) << name;
+    EXPECT_NEAR(2 * m->jnt_range[2 * j + 1], 0.085, 1e-12) << "85 mm stroke";
+  }
+  for (const char* name :
+       {"panda_hand", "panda_leftfinger", "panda_rightfinger", "object_0", "object_2"})
+    EXPECT_GE(mj_name2id(m, mjOBJ_BODY, name), 0) << name;
+  EXPECT_LT(mj_name2id(m, mjOBJ_BODY, "object_3"), 0);
+}
+
+TEST(Scene, HomePoseIsCollisionFreeAndArmInBoardIsNot) {
+  const SceneConfig scene = defaultScene();
+  World world(scene, 3);
+  MjDataPtr d = world.makeData();
+  world.setObjects(d.get(), {{0.95, 0.0}, {0.9, 0.2}, {1.1, -0.2}});
+  const CollisionReport home = world.collide(d.get());
+  EXPECT_FALSE(home.inCollision()) << home.first_pair;
+
+  // Objects stand on the board (distance 0) and wheels near the floor: not collisions.
+  // Straight arm pointing forward and down (q2 = 1.7) puts the hand into the board's front.
+  ArmQ down{0, 1.7, 0, -0.0698, 0, 1.0, 0.785};
+  world.setBase(d.get(), scene.base.x_max_m);
+  world.setArm(d.get(), down);
+  const CollisionReport hit = world.collide(d.get());
+  EXPECT_TRUE(hit.inCollision());
+  EXPECT_NE(hit.first_pair.find("shelf"), std::string::npos) << hit.first_pair;
+}
+
+TEST(Scene, ObjectAtTheGripperCollidesAndHeldObjectIsNotAgainstItsOwnHand) {
+  const SceneConfig scene = defaultScene();
+  World world(scene, 1);
+  MjDataPtr d = world.makeData();
+  mj_kinematics(world.model(), d.get());
+  const mjModel* m = world.model();
+  const int tcp = mj_name2id(m, mjOBJ_SITE, "tcp");
+  // Put the target exactly where the pads close (a free-standing object in the air would never
+  // be there in an instance, but the collision pass does not care where it stands).
+  const double* p = d->site_xpos + 3 * tcp;
+  d->mocap_pos[0] = p[0];
+  d->mocap_pos[1] = p[1];
+  d->mocap_pos[2] = p[2];
+  CollisionReport r = world.collide(d.get());
+  EXPECT_TRUE(r.inCollision()) << "object between open fingers overlaps the palm or pads";
+  // Held: the object now rides in the hand and is excluded from the hand's own geoms.
+  world.setHeldObject(d.get(), 0);
+  r = world.collide(d.get());
+  EXPECT_FALSE(r.inCollision()) << r.first_pair;
+}
+
+TEST(Scene, ModelErrorsBecomeUserErrors) {
+  EXPECT_THROW(compileMjcf("<mujoco><worldbody><geom type='sphere'/></worldbody>", "bad.xml"),
+               UserError);
+  EXPECT_THROW(compileMjcf("not xml at all", "bad.xml"), UserError);
+}
+
+TEST(Scene, ConfigErrorsNameTheProblem) {
+  const std::string dir = testing_support::tempDir("scene_config");
+  const auto expectError = [&](const std::string& text, const std::string& needle) {
+    const std::string path = dir + "/scene.json";
+    FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+    try {
+      loadSceneConfig(path);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const UserError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line";
+    }
+  };
+  expectError("{", "malformed JSON");
+  expectError("{}", "missing section 'arm'");
+  // Take the real config and break one value at a time.
+  std::FILE* in =
+      std::fopen((std::string(ORTAMP_SOURCE_DIR) + "/scenes/default_scene.json").c_str(), "r");
+  std::string good;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, in)) > 0) good.append(buf, n);
+  std::fclose(in);
+  const auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    const size_t at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return s.replace(at, from.size(), to);
+  };
+  expectError(replaced("\"radius_m\": 0.035", "\"radius_m\": -1"), "'radius_m' must be > 0");
+  expectError(replaced("\"radius_m\": 0.035", "\"radus_m\": 0.035"), "missing key 'radius_m'");
+  expectError(replaced("\"flange_d_m\": 0.107,", "\"flange_d_m\": 0.107, \"extra\": 1,"),
+              "unknown key 'extra'");
+  expectError(replaced("\"x_max_m\": 0.28", "\"x_max_m\": 0.5"), "closer to the shelf");
+  EXPECT_THROW(loadSceneConfig(dir + "/missing.json"), UserError);
+}
+
+}  // namespace
+}  // namespace ortamp
