@@ -30,7 +30,7 @@ if(NOT Torch_FOUND)
 endif()
 
 set(ORTAMP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
-    -Wcast-align -Wunused -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion)
+    -Wcast-align -Wunused -Woverloaded-virtual -Wdouble-promotion)
 if(ORTAMP_WERROR)
   list(APPEND ORTAMP_WARNINGS -Werror)
 endif()
@@ -56,11 +56,16 @@ add_library(ortamp_sim STATIC
   sim/renderer.cc
   sim/arm_kinematics.cc
   sim/ik.cc
+  sim/arm_planner.cc
+  sim/feasibility.cc
+  sim/env.cc
 )
 ortamp_target_defaults(ortamp_sim)
 target_compile_definitions(ortamp_sim PRIVATE ORTAMP_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 target_link_libraries(ortamp_sim PUBLIC mujoco::mujoco nlohmann_json::nlohmann_json Eigen3::Eigen
-  ${OpenCV_LIBS} ${OSMESA_LIBRARY} Ceres::ceres)
+  ${OpenCV_LIBS} ${OSMESA_LIBRARY} Ceres::ceres
+  ${OMPL_LIBRARIES})
+target_include_directories(ortamp_sim SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_include_directories(ortamp_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # ---- the `ortamp` executable ----
@@ -68,6 +73,7 @@ add_executable(ortamp
   bench/cli/main.cc
   bench/cli/instance_source.cc
   bench/cli/cmd_scene.cc
+  bench/cli/cmd_play.cc
 )
 ortamp_target_defaults(ortamp)
 target_link_libraries(ortamp PRIVATE ortamp_sim CLI11::CLI11)
@@ -95,6 +101,7 @@ ortamp_test(test_instance)
 ortamp_test(test_render)
 ortamp_test(test_cli)
 ortamp_test(test_ik)
+ortamp_test(test_feasibility)
 
 # ---- micro benchmarks ----
 add_executable(bench_micro bench/micro/bench_micro.cc)

@@ -162,7 +162,7 @@ std::string buildSceneXml(const SceneConfig& s, const Instance& instance) {
   x << "  <option timestep=\"0.002\"/>\n";
   x << "  <size nuserdata=\"1\" nconmax=\"400\" njmax=\"800\"/>\n";
   x << "  <visual>\n    <global offwidth=\"" << s.render.offscreen_width_px << "\" offheight=\""
-    << s.render.offscreen_height_px << "\"/>\n    <quality shadowsize=\"4096\" offsamples=\"4\"/>\n"
+    << s.render.offscreen_height_px << "\"/>\n    <quality shadowsize=\"2048\" offsamples=\"0\"/>\n"
     << "    <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.5 0.5 0.5\"/>\n  </visual>\n";
   x << "  <default>\n    <geom margin=\"0\" density=\"500\"/>\n  </default>\n";
   x << "  <asset>\n"

@@ -160,9 +160,42 @@ SceneConfig loadSceneConfig(const std::string& path) {
   if (c.render.offscreen_width_px < 16 || c.render.offscreen_height_px < 16)
     throw UserError(ren.context() + ": offscreen size must be at least 16 x 16");
 
+  Section env(root, "env", path);
+  EnvConfig& e = c.env;
+  e.base_command_min_m = env.number("base_command_min_m");
+  e.base_command_max_m = env.number("base_command_max_m");
+  e.pregrasp_clearance_m = env.positive("pregrasp_clearance_m");
+  e.line_step_m = env.positive("line_step_m");
+  e.max_joint_step_rad = env.positive("max_joint_step_rad");
+  e.waypoint_spacing_m = env.positive("waypoint_spacing_m");
+  e.collision_tolerance_m = env.positive("collision_tolerance_m");
+  e.planner_max_checks = env.integer("planner_max_checks");
+  e.planner_time_limit_s = env.positive("planner_time_limit_s");
+  e.reward_success = env.number("reward_success");
+  e.reward_relocation = env.number("reward_relocation");
+  e.reward_fail_i = env.number("reward_fail_i");
+  e.reward_fail_ii = env.number("reward_fail_ii");
+  e.reward_fail_iii = env.number("reward_fail_iii");
+  e.reward_fail_iv = env.number("reward_fail_iv");
+  e.reward_truncation = env.number("reward_truncation");
+  e.max_actions = env.integer("max_actions");
+  env.finish();
+  if (!(e.base_command_min_m < e.base_command_max_m))
+    throw UserError(env.context() + ": base_command_min_m >= base_command_max_m");
+  if (e.line_step_m > 0.01 || e.waypoint_spacing_m > 0.01)
+    throw UserError(env.context() + ": line_step_m and waypoint_spacing_m must be <= 0.01 m");
+  if (e.planner_max_checks < 1)
+    throw UserError(env.context() + ": planner_max_checks must be >= 1");
+  if (e.max_actions < 0) throw UserError(env.context() + ": max_actions must be >= 0");
+  // Earlier failures cost more: |(i)| > |(ii)| > |(iii)| > |(iv)|, all negative.
+  if (!(e.reward_fail_i < e.reward_fail_ii && e.reward_fail_ii < e.reward_fail_iii &&
+        e.reward_fail_iii < e.reward_fail_iv && e.reward_fail_iv < 0))
+    throw UserError(env.context() +
+                    ": failure rewards must be negative and ordered |i| > |ii| > |iii| > |iv|");
+
   for (const auto& item : root.items()) {
-    static const std::set<std::string> known = {"name",  "arm",    "gripper",  "base",
-                                                "shelf", "object", "corridor", "render"};
+    static const std::set<std::string> known = {"name",   "arm",      "gripper", "base", "shelf",
+                                                "object", "corridor", "render",  "env"};
     if (!known.count(item.key())) throw UserError(path + ": unknown section '" + item.key() + "'");
   }
   return c;

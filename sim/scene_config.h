@@ -38,7 +38,7 @@ struct BaseConfig {
   double wheel_radius_m = 0.165;
   double x_min_m = -0.3;  // rail limits of the base centre (slide joint base_x)
   double x_max_m = 0.28;
-  double x_nominal_m = 0.1;       // where the base stands at reset and for the baseline
+  double x_nominal_m = 0.05;      // where the base stands at reset and for the baseline
   double shelf_gap_min_m = 0.02;  // the chassis front never comes closer to the shelf than this
 };
 
@@ -46,9 +46,9 @@ struct ShelfConfig {
   double front_x_m = 0.8;           // the front edge of the board (start of the workspace)
   double workspace_width_m = 0.80;  // along y, centred on y = 0
   double workspace_depth_m = 0.40;  // along x, from front_x_m
-  double board_top_z_m = 0.66;
+  double board_top_z_m = 0.45;
   double board_thickness_m = 0.03;
-  double clear_height_m = 0.35;  // free height between the board and the upper board
+  double clear_height_m = 0.30;  // free height between the board and the upper board
   double wall_thickness_m = 0.02;
 };
 
@@ -74,6 +74,33 @@ struct RenderConfig {
   int offscreen_height_px = 1440;
 };
 
+// How the environment maps actions, checks motions and rewards. Section "env" of the scene file.
+struct EnvConfig {
+  // a_c1 in [-1, 1] maps linearly onto [base_command_min_m, base_command_max_m]. The range runs
+  // past the rail's end at the shelf, so driving into the shelf is a choice an agent can make
+  // (and a failure of type (i) or (iii)).
+  double base_command_min_m = -0.3;
+  double base_command_max_m = 0.35;
+  // Pre-grasp: the gripper's finger tips stand this far in front of the shelf front.
+  double pregrasp_clearance_m = 0.03;
+  double line_step_m = 0.01;         // spacing of the IK + collision checks along approach lines
+  double max_joint_step_rad = 0.2;   // a larger jump between two line samples is an IK branch jump
+  double waypoint_spacing_m = 0.01;  // max travel of any gripper point between trajectory waypoints
+  double collision_tolerance_m = 5e-4;  // penetration below this is a resting contact
+  int planner_max_checks = 4000;        // RRT-Connect budget in collision checks (deterministic)
+  double planner_time_limit_s = 0.5;    // safety net; hitting it is reported in the cause
+  // Rewards (paper, Sec. 3.2.3): positive for the target, negative per rearranging action, larger
+  // penalties for earlier failures, a penalty when the action count reaches M_a.
+  double reward_success = 10.0;
+  double reward_relocation = -1.0;
+  double reward_fail_i = -4.0;
+  double reward_fail_ii = -3.0;
+  double reward_fail_iii = -2.5;
+  double reward_fail_iv = -2.0;
+  double reward_truncation = -5.0;
+  int max_actions = 0;  // M_a; 0 means N, the paper's choice
+};
+
 struct SceneConfig {
   std::string name = "default";
   ArmConfig arm;
@@ -83,6 +110,7 @@ struct SceneConfig {
   ObjectConfig object;
   CorridorConfig corridor;
   RenderConfig render;
+  EnvConfig env;
 
   // Workspace bounds on the board (x along depth, y along width).
   double workspaceXMin() const { return shelf.front_x_m; }

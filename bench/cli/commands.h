@@ -12,5 +12,6 @@ using Runner = std::function<int()>;
 Runner addInstancesCommand(CLI::App& app);
 Runner addExportCommand(CLI::App& app);
 Runner addRenderCommand(CLI::App& app);
+Runner addPlayCommand(CLI::App& app);
 
 }  // namespace ortamp::cli

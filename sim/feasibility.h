@@ -1,0 +1,69 @@
+// The ground-truth feasibility of the four sub-actions of one environment step:
+//   base moves (i)/(iii): the target slide on the rail, the chassis clear of the shelf, and the
+//     arm at home collision-free at every centimetre of the way;
+//   grasp (ii): for each approach yaw, IK (Ceres) at the grasp pose and every `line_step_m` back
+//     along the approach line to a pre-grasp outside the shelf, no IK branch jump, no collision,
+//     then home -> pre-grasp planned (straight line or RRT-Connect), and the retreat and the way
+//     home checked again with the object held;
+//   place (iv): the spot inside the workspace and clear of every object by the clearance, then
+//     the same with the object held on the way in and released on the way out.
+// Each check returns a verdict with a cause and the motions it accepted.
+//
+// Thread rules: a FeasibilityChecker owns one mjData; use one per thread. The World it refers to
+// may be shared.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/arm_planner.h"
+#include "sim/ik.h"
+#include "sim/motion.h"
+#include "sim/world.h"
+
+namespace ortamp {
+
+struct Verdict {
+  bool ok = false;
+  std::string cause;              // empty when ok
+  std::vector<Segment> segments;  // the accepted motions (sub_action, phase, waypoints)
+  int collision_checks = 0;
+  int ik_solves = 0;
+};
+
+class FeasibilityChecker {
+ public:
+  explicit FeasibilityChecker(const World& world);
+
+  // objects: positions by instance id; held: instance id or -1.
+  Verdict baseMove(const std::vector<ObjectXY>& objects, int held, double from_x_m, double to_x_m);
+  Verdict grasp(const std::vector<ObjectXY>& objects, int object, double base_x_m, uint64_t seed);
+  Verdict place(const std::vector<ObjectXY>& objects, int object, const ObjectXY& spot,
+                double base_x_m, uint64_t seed);
+
+  // Is the spot free for object `object` (inside the workspace, clear of all others)?
+  bool spotIsFree(const std::vector<ObjectXY>& objects, int object, const ObjectXY& spot,
+                  std::string* cause) const;
+
+  const World& world() const { return world_; }
+  const std::vector<double>& approachYaws() const { return yaws_; }
+
+ private:
+  struct Approach;  // one yaw's line of joint configurations
+  bool solveApproach(const ObjectXY& at, double yaw, double base_x_m, Approach* out,
+                     std::string* cause, Verdict* v);
+  Verdict handOver(const std::vector<ObjectXY>& objects, int object, const ObjectXY& at,
+                   double base_x_m, uint64_t seed, bool picking);
+
+  const World& world_;
+  ArmKinematics kin_;
+  PandaIk ik_;       // the grasp pose: warm start plus random restarts
+  PandaIk line_ik_;  // along the approach line: warm start only
+  ArmPlanner planner_;
+  MjDataPtr data_;
+  std::vector<double> yaws_;     // tried in this order: 0 first, then outwards
+  std::vector<ArmQ> yaw_seeds_;  // IK seeds per yaw: a grasp at the middle of the board
+};
+
+}  // namespace ortamp
