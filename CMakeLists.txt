@@ -102,6 +102,7 @@ ortamp_test(test_render)
 ortamp_test(test_cli)
 ortamp_test(test_ik)
 ortamp_test(test_feasibility)
+ortamp_test(test_env)
 
 # ---- micro benchmarks ----
 add_executable(bench_micro bench/micro/bench_micro.cc)

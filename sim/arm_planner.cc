@@ -57,15 +57,20 @@ ArmPlanner::ArmPlanner(const World& world, const ArmKinematics& kinematics)
                                 s.gripper.flange_to_tcp_m + s.object.radius_m);
   const double across =
       std::max({s.gripper.palm_half_m[1], 0.5 * s.gripper.stroke_m + 2 * s.gripper.finger_half_m[1],
-                0.5 * s.object.height_m});
-  gripper_radius_m_ = std::hypot(along, across, s.gripper.palm_half_m[0]);
+                s.object.radius_m});
+  // Hand x is vertical in a side grasp: the held object reaches half its height along it.
+  const double up = std::max(s.gripper.palm_half_m[0], 0.5 * s.object.height_m);
+  for (int k = 0; k < 8; ++k)
+    gripper_corners_[k] = {(k & 1 ? up : -up), (k & 2 ? across : -across), (k & 4 ? along : 0.0)};
   quietOmpl();
 }
 
 double ArmPlanner::gripperTravel(double base_x_m, const ArmQ& a, const ArmQ& b) const {
   const Eigen::Isometry3d ha = kin_.handPose(base_x_m, a), hb = kin_.handPose(base_x_m, b);
-  const double angle = Eigen::AngleAxisd(ha.linear().transpose() * hb.linear()).angle();
-  return (ha.translation() - hb.translation()).norm() + angle * gripper_radius_m_;
+  double travel = 0;
+  for (const Eigen::Vector3d& c : gripper_corners_)
+    travel = std::max(travel, (ha * c - hb * c).norm());
+  return travel;
 }
 
 bool ArmPlanner::isFree(mjData* d, double base_x_m, const ArmQ& q, std::string* cause) const {
@@ -74,6 +79,21 @@ bool ArmPlanner::isFree(mjData* d, double base_x_m, const ArmQ& q, std::string* 
   const CollisionReport r = world_.collide(d, world_.scene().env.collision_tolerance_m);
   if (r.inCollision() && cause) *cause = "collision " + r.first_pair;
   return !r.inCollision();
+}
+
+bool ArmPlanner::checkArc(mjData* d, double base_x_m, const ArmQ& a, const ArmQ& b, double spacing,
+                          int depth, std::vector<ArmQ>* out, std::string* cause,
+                          int* checks) const {
+  if (depth < 12 && gripperTravel(base_x_m, a, b) > spacing) {
+    ArmQ mid;
+    for (int i = 0; i < 7; ++i) mid[i] = 0.5 * (a[i] + b[i]);
+    return checkArc(d, base_x_m, a, mid, spacing, depth + 1, out, cause, checks) &&
+           checkArc(d, base_x_m, mid, b, spacing, depth + 1, out, cause, checks);
+  }
+  ++*checks;
+  if (!isFree(d, base_x_m, b, cause)) return false;
+  if (out) out->push_back(b);
+  return true;
 }
 
 bool ArmPlanner::checkLine(mjData* d, double base_x_m, const ArmQ& from, const ArmQ& to,
@@ -87,17 +107,8 @@ bool ArmPlanner::checkLine(mjData* d, double base_x_m, const ArmQ& from, const A
     const double t = static_cast<double>(k) / pieces;
     ArmQ q;
     for (int i = 0; i < 7; ++i) q[i] = from[i] + t * (to[i] - from[i]);
-    // The travel bound is for endpoints; a long arc between two samples is split once more.
-    if (gripperTravel(base_x_m, prev, q) > spacing) {
-      ArmQ mid;
-      for (int i = 0; i < 7; ++i) mid[i] = 0.5 * (prev[i] + q[i]);
-      ++*checks;
-      if (!isFree(d, base_x_m, mid, cause)) return false;
-      if (out) out->push_back(mid);
-    }
-    ++*checks;
-    if (!isFree(d, base_x_m, q, cause)) return false;
-    if (out) out->push_back(q);
+    // Pieces of equal joint length move the gripper unequally: split a long one until it fits.
+    if (!checkArc(d, base_x_m, prev, q, spacing, 0, out, cause, checks)) return false;
     prev = q;
   }
   return true;

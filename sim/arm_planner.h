@@ -42,14 +42,19 @@ class ArmPlanner {
   // Collision check of one configuration (objects, held object as set in d).
   bool isFree(mjData* d, double base_x_m, const ArmQ& q, std::string* cause) const;
 
-  // An upper bound of how far any point of the gripper (or held object) moves between two
-  // configurations, for small moves: hand-origin travel plus rotation times the gripper radius.
+  // How far any point of the gripper (or a held object) moves between two configurations: the
+  // largest displacement of the corners of a box around gripper and held object (exact for the
+  // endpoints of a rigid motion, since the largest displacement of a box is at a corner).
   double gripperTravel(double base_x_m, const ArmQ& a, const ArmQ& b) const;
 
  private:
+  // Checks b, after splitting a..b in halves until each moves the gripper by <= spacing.
+  bool checkArc(mjData* d, double base_x_m, const ArmQ& a, const ArmQ& b, double spacing, int depth,
+                std::vector<ArmQ>* out, std::string* cause, int* checks) const;
+
   const World& world_;
   const ArmKinematics& kin_;
-  double gripper_radius_m_;
+  std::array<Eigen::Vector3d, 8> gripper_corners_;  // in the hand frame
 };
 
 }  // namespace ortamp

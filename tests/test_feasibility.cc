@@ -12,24 +12,81 @@ namespace {
 
 using testing_support::defaultScene;
 
-TEST(Feasibility, LoneObjectsAcrossTheBoardAreMostlyGraspable) {
+TEST(Feasibility, LoneObjectsAcrossTheBoardAreGraspableFromTheNominalBase) {
   const SceneConfig scene = defaultScene();
   World world(scene, 1);
   FeasibilityChecker check(world);
   int ok = 0, total = 0;
+  std::string failures;
   for (double x = 0.85; x <= 1.16; x += 0.05)
     for (double y = -0.3; y <= 0.31; y += 0.1) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const Verdict v = check.grasp({{x, y}}, 0, scene.base.x_max_m, 1);
-      const double ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const Verdict v = check.grasp({{x, y}}, 0, scene.base.x_nominal_m, 1);
       ++total;
       ok += v.ok;
-      std::printf("x %.2f y %+.2f: %s %s (%.1f ms, %d checks, %d ik)\n", x, y, v.ok ? "ok" : "FAIL",
-                  v.cause.c_str(), ms, v.collision_checks, v.ik_solves);
+      if (!v.ok)
+        failures += "(" + std::to_string(x) + ", " + std::to_string(y) + "): " + v.cause + "\n";
+      if (v.ok) {
+        ASSERT_EQ(v.segments.size(), 4u);
+        EXPECT_EQ(v.segments[0].phase, "to_pregrasp");
+        EXPECT_EQ(v.segments[3].held, 0) << "the way home carries the object";
+      }
     }
-  std::printf("graspable %d / %d\n", ok, total);
-  EXPECT_GT(ok, total / 2);
+  EXPECT_GE(ok, total * 9 / 10) << failures;
+}
+
+TEST(Feasibility, FarBackOrBlockedObjectsAreNot) {
+  const SceneConfig scene = defaultScene();
+  World world(scene, 2);
+  FeasibilityChecker check(world);
+  // From the rail's far end the back of the board is out of reach.
+  Verdict v = check.grasp({{1.15, 0.0}, {0.85, 0.3}}, 0, scene.base.x_min_m, 1);
+  EXPECT_FALSE(v.ok);
+  EXPECT_FALSE(v.cause.empty());
+  // An obstacle right in front blocks every approach yaw.
+  v = check.grasp({{1.0, 0.0}, {0.9, 0.0}}, 0, scene.base.x_nominal_m, 1);
+  EXPECT_FALSE(v.ok);
+  // ... and is graspable itself.
+  v = check.grasp({{1.0, 0.0}, {0.9, 0.0}}, 1, scene.base.x_nominal_m, 1);
+  EXPECT_TRUE(v.ok) << v.cause;
+}
+
+TEST(Feasibility, BaseMovesStayOnTheRailAndClearOfTheShelf) {
+  const SceneConfig scene = defaultScene();
+  const Instance inst = generateInstance(scene, 15, 5);
+  World world(scene, 15);
+  FeasibilityChecker check(world);
+  // The arm at home clears the shelf and every object over the whole rail, empty-handed or
+  // holding an object: base moves fail only by leaving the rail.
+  for (int held : {-1, 3}) {
+    Verdict v = check.baseMove(inst.objects, held, scene.base.x_min_m, scene.base.x_max_m);
+    EXPECT_TRUE(v.ok) << v.cause;
+    ASSERT_EQ(v.segments.size(), 1u);
+    EXPECT_GE(v.segments[0].waypoints.size(),
+              static_cast<size_t>((scene.base.x_max_m - scene.base.x_min_m) / 0.01));
+  }
+  Verdict v = check.baseMove(inst.objects, -1, 0.0, scene.base.x_max_m + 0.01);
+  EXPECT_FALSE(v.ok);
+  EXPECT_NE(v.cause.find("chassis"), std::string::npos) << v.cause;
+  v = check.baseMove(inst.objects, -1, 0.0, scene.base.x_min_m - 0.01);
+  EXPECT_FALSE(v.ok);
+  EXPECT_NE(v.cause.find("rail"), std::string::npos) << v.cause;
+}
+
+TEST(Feasibility, PlacementNeedsAFreeSpotInsideTheWorkspace) {
+  const SceneConfig scene = defaultScene();
+  World world(scene, 2);
+  FeasibilityChecker check(world);
+  const std::vector<ObjectXY> objects = {{1.0, 0.0}, {0.9, 0.2}};
+  std::string cause;
+  EXPECT_FALSE(check.spotIsFree(objects, 1, {1.0, 0.05}, &cause));
+  EXPECT_NE(cause.find("overlaps object 0"), std::string::npos) << cause;
+  EXPECT_FALSE(check.spotIsFree(objects, 1, {1.19, 0.0}, &cause));
+  EXPECT_NE(cause.find("outside"), std::string::npos) << cause;
+  EXPECT_TRUE(check.spotIsFree(objects, 1, {0.9, -0.2}, &cause));
+  // Its own old spot does not count against it.
+  EXPECT_TRUE(check.spotIsFree(objects, 1, {0.9, 0.21}, &cause));
+  const Verdict v = check.place(objects, 1, {0.9, -0.2}, scene.base.x_nominal_m, 1);
+  EXPECT_TRUE(v.ok) << v.cause;
 }
 
 }  // namespace

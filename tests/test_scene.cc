@@ -161,9 +161,15 @@ TEST(Scene, ObjectAtTheGripperCollidesAndHeldObjectIsNotAgainstItsOwnHand) {
   d->mocap_pos[0] = p[0];
   d->mocap_pos[1] = p[1];
   d->mocap_pos[2] = p[2];
+  // Open, the 85 mm stroke clears the 70 mm cylinder: no contact.
   CollisionReport r = world.collide(d.get());
-  EXPECT_TRUE(r.inCollision()) << "object between open fingers overlaps the palm or pads";
-  // Held: the object now rides in the hand and is excluded from the hand's own geoms.
+  EXPECT_FALSE(r.inCollision()) << r.first_pair;
+  // Closed on a free-standing object, the pads would pass through it.
+  world.setGripperOpening(d.get(), 0.0);
+  r = world.collide(d.get());
+  EXPECT_TRUE(r.inCollision());
+  EXPECT_NE(r.first_pair.find("object_0"), std::string::npos) << r.first_pair;
+  // Held, the object rides in the hand and is excluded from the hand's own geoms.
   world.setHeldObject(d.get(), 0);
   r = world.collide(d.get());
   EXPECT_FALSE(r.inCollision()) << r.first_pair;
