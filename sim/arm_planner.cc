@@ -186,23 +186,20 @@ ArmPath ArmPlanner::plan(mjData* d, double base_x_m, const ArmQ& from, const Arm
   std::vector<ArmQ> sparse;
   for (const ob::State* s : states) sparse.push_back(fromState(s));
 
-  // Greedy shortcut: from each waypoint jump to the farthest one the dense line check accepts.
+  // Greedy shortcut with OMPL's own (coarser) motion check: from each state jump to the farthest
+  // one reachable in a straight line. Then every kept edge is checked densely once.
+  std::vector<size_t> kept = {0};
+  while (kept.back() + 1 < states.size()) {
+    size_t j = states.size() - 1;
+    while (j > kept.back() + 1 && !si->checkMotion(states[kept.back()], states[j])) --j;
+    kept.push_back(j);
+  }
+  path.collision_checks += checks;
+  checks = 0;
   path.q = {from};
-  size_t i = 0;
-  while (i + 1 < sparse.size()) {
-    bool advanced = false;
-    for (size_t j = sparse.size() - 1; j > i; --j) {
-      std::vector<ArmQ> piece;
-      std::string why;
-      if (checkLine(d, base_x_m, sparse[i], sparse[j], &piece, &why, &path.collision_checks)) {
-        path.q.insert(path.q.end(), piece.begin(), piece.end());
-        i = j;
-        advanced = true;
-        break;
-      }
-      cause = why;
-    }
-    if (!advanced) {
+  for (size_t k = 1; k < kept.size(); ++k) {
+    if (!checkLine(d, base_x_m, sparse[kept[k - 1]], sparse[kept[k]], &path.q, &cause,
+                   &path.collision_checks)) {
       path.cause = "RRT-Connect path fails the dense check: " + cause;
       return path;
     }

@@ -212,13 +212,6 @@ Verdict FeasibilityChecker::handOver(const std::vector<ObjectXY>& objects, int o
       continue;
     }
     const ArmQ& pre = a.line.back();
-    const ArmPath in = planner_.plan(d, base_x_m, s.arm.q_home_rad, pre, mix(seed, 1));
-    v.collision_checks += in.collision_checks;
-    if (!in.ok) {
-      if (first_cause.empty())
-        first_cause = fmt("home to pre-grasp at yaw %.0f deg: ", yaw * 180 / M_PI) + in.cause;
-      continue;
-    }
     // Out: the same joint line backwards, now with the object in the hand (picking) or left on
     // the board at its new spot (placing).
     world_.setObjects(d, board_out);
@@ -234,6 +227,18 @@ Verdict FeasibilityChecker::handOver(const std::vector<ObjectXY>& objects, int o
       }
     }
     if (!out_ok) continue;
+    // The way in is planned last of the cheap checks; it runs with the board as it was.
+    world_.setObjects(d, board_in);
+    world_.setHeldObject(d, held_in);
+    const ArmPath in = planner_.plan(d, base_x_m, s.arm.q_home_rad, pre, mix(seed, 1));
+    v.collision_checks += in.collision_checks;
+    if (!in.ok) {
+      if (first_cause.empty())
+        first_cause = fmt("home to pre-grasp at yaw %.0f deg: ", yaw * 180 / M_PI) + in.cause;
+      continue;
+    }
+    world_.setObjects(d, board_out);
+    world_.setHeldObject(d, held_out);
     const ArmPath home = planner_.plan(d, base_x_m, pre, s.arm.q_home_rad, mix(seed, 2));
     v.collision_checks += home.collision_checks;
     if (!home.ok) {

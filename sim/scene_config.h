@@ -87,7 +87,7 @@ struct EnvConfig {
   double max_joint_step_rad = 0.2;   // a larger jump between two line samples is an IK branch jump
   double waypoint_spacing_m = 0.01;  // max travel of any gripper point between trajectory waypoints
   double collision_tolerance_m = 5e-4;  // penetration below this is a resting contact
-  int planner_max_checks = 4000;        // RRT-Connect budget in collision checks (deterministic)
+  int planner_max_checks = 1000;        // RRT-Connect budget in collision checks (deterministic)
   double planner_time_limit_s = 0.5;    // safety net; hitting it is reported in the cause
   // Rewards (paper, Sec. 3.2.3): positive for the target, negative per rearranging action, larger
   // penalties for earlier failures, a penalty when the action count reaches M_a.

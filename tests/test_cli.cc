@@ -3,6 +3,9 @@
 
 #include <mujoco/mujoco.h>
 
+#include <nlohmann/json.hpp>
+#include <vector>
+
 #include "sim/instance.h"
 #include "tests/test_support.h"
 
@@ -22,7 +25,7 @@ int lineCount(const std::string& s) {
 TEST(Cli, HelpListsTheSubcommands) {
   const auto r = runCommand(kCli + " --help");
   EXPECT_EQ(r.status, 0);
-  for (const char* sub : {"instances", "export", "render"})
+  for (const char* sub : {"instances", "export", "render", "play"})
     EXPECT_NE(r.output.find(sub), std::string::npos) << sub;
 }
 
@@ -66,6 +69,70 @@ TEST(Cli, RenderWritesAPngOfTheRequestedSize) {
   ASSERT_EQ(r.status, 0) << r.output;
   const auto id = runCommand("file " + dir + "/s.png");
   EXPECT_NE(id.output.find("200 x 150"), std::string::npos) << id.output;
+}
+
+TEST(Cli, PlayReplaysTheHandWrittenEpisodeAndWritesTheTrajectory) {
+  const std::string dir = testing_support::tempDir("cli_play");
+  const std::string data = std::string(ORTAMP_SOURCE_DIR) + "/tests/data/";
+  const auto r =
+      runCommand(kCli + " play --instance " + data + "one_blocker_instance.json --actions " + data +
+                 "one_blocker_actions.json --trajectory " + dir + "/t.json 2>/dev/null");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::vector<nlohmann::json> lines;
+  size_t start = 0;
+  while (start < r.output.size()) {
+    const size_t end = r.output.find('\n', start);
+    lines.push_back(nlohmann::json::parse(r.output.substr(start, end - start)));
+    start = end + 1;
+  }
+  ASSERT_EQ(lines.size(), 2u);
+  for (const char* key :
+       {"step", "action", "reward", "terminated", "truncated", "failure", "cause", "objects"})
+    EXPECT_TRUE(lines[0].contains(key)) << key;
+  EXPECT_TRUE(lines[0]["failure"].is_null());
+  EXPECT_FALSE(lines[0]["terminated"].get<bool>());
+  EXPECT_EQ(lines[0]["objects"][0]["id"], 0);
+  EXPECT_TRUE(lines[1]["terminated"].get<bool>());
+  EXPECT_GT(lines[1]["reward"].get<double>(), 0);
+  // The obstacle moved; the target did not.
+  EXPECT_NE(lines[0]["objects"][1]["y"].get<double>(), 0.05);
+  EXPECT_EQ(lines[1]["objects"][0]["x"].get<double>(), 1.0);
+  const nlohmann::json t = nlohmann::json::parse(runCommand("cat " + dir + "/t.json").output);
+  ASSERT_TRUE(t["segments"].is_array());
+  EXPECT_GE(t["segments"].size(), 12u);
+  for (const auto& seg : t["segments"]) {
+    for (const char* key : {"step", "sub_action", "object", "held", "waypoints"})
+      EXPECT_TRUE(seg.contains(key)) << key;
+    EXPECT_EQ(seg["waypoints"][0].size(), 8u);
+  }
+}
+
+TEST(Cli, PlayRejectsBadActionsWithOneLine) {
+  const std::string dir = testing_support::tempDir("cli_play_bad");
+  const std::string inst = std::string(ORTAMP_SOURCE_DIR) + "/tests/data/one_blocker_instance.json";
+  const auto write = [&](const std::string& name, const std::string& text) {
+    runCommand("printf '%s' '" + text + "' > " + dir + "/" + name);
+    return dir + "/" + name;
+  };
+  const std::pair<std::string, std::string> cases[] = {
+      {write("a.json",
+             "[{\"object\": 5, \"base_grasp\": 0, \"base_place\": 0, \"place\": [0, 0]}]"),
+       "out of range"},
+      {write("b.json",
+             "[{\"object\": 1, \"base_grasp\": 2, \"base_place\": 0, \"place\": [0, 0]}]"),
+       "outside [-1, 1]"},
+      {write("c.json", "[{\"object\": 1, \"base_grasp\": 0}]"), "base_place"},
+      {write("d.json", "{\"object\": 1}"), "JSON array"},
+      {write("e.json", "[{\"object\": 0, \"base_grasp\": 0, \"speed\": 1}]"),
+       "unknown key 'speed'"},
+  };
+  for (const auto& [file, needle] : cases) {
+    const auto r =
+        runCommand("timeout 120 " + kCli + " play --instance " + inst + " --actions " + file);
+    EXPECT_EQ(r.status, 2) << file << ": " << r.output;
+    EXPECT_EQ(lineCount(r.output), 1) << r.output;
+    EXPECT_NE(r.output.find(needle), std::string::npos) << r.output;
+  }
 }
 
 struct BadCase {

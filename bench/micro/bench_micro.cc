@@ -1,8 +1,15 @@
 // Micro benchmarks of the hot paths (Google Benchmark). Targets, from the issues:
 //   instance generation N = 15: <= 1 ms; 640 x 480 offscreen render: >= 20 frames/s;
-//   one collision pass over the full scene (robot, shelf, 15 objects): <= 20 us.
+//   one collision pass over the full scene (robot, shelf, 15 objects): <= 20 us;
+//   a full step of four sub-actions with real checks: median <= 5 ms, p99 <= 50 ms;
+//   one IK solve with a warm start: median <= 100 us.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <vector>
+
+#include "sim/env.h"
+#include "sim/ik.h"
 #include "sim/instance.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
@@ -43,6 +50,72 @@ void BM_Render640x480(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Render640x480)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A warm-started side-grasp IK: the seed is the solution 1 cm away along the approach line.
+void BM_IkWarmStart(benchmark::State& state) {
+  const ortamp::SceneConfig& s = scene();
+  ortamp::IkOptions opts;
+  opts.max_restarts = 64;
+  const ortamp::PandaIk cold(s.arm, s.gripper, opts);
+  const ortamp::PandaIk ik(s.arm, s.gripper);
+  std::vector<std::pair<ortamp::GraspPose, ortamp::ArmQ>> cases;
+  for (double x = 0.85; x <= 1.15; x += 0.05)
+    for (double y = -0.3; y <= 0.3; y += 0.1) {
+      ortamp::GraspPose g{{x, y, s.shelf.board_top_z_m + s.object.grasp_height_m}, 0.0};
+      const ortamp::IkResult r = cold.solve(g, s.base.x_nominal_m, s.arm.q_home_rad);
+      if (!r.success) continue;
+      g.tcp_world_m.x() -= 0.01;
+      cases.emplace_back(g, r.q_rad);
+    }
+  size_t i = 0;
+  int failed = 0;
+  for (auto _ : state) {
+    const auto& c = cases[i++ % cases.size()];
+    failed += !ik.solve(c.first, s.base.x_nominal_m, c.second).success;
+  }
+  state.counters["failed"] = failed;
+}
+BENCHMARK(BM_IkWarmStart)->Unit(benchmark::kMicrosecond);
+
+// Full steps that run all four sub-actions successfully (relocating an obstacle), timed one by
+// one so the median and the 99th percentile come out. The pool: every obstacle of the first
+// instances of the N = 10 set, moved to spots on a grid; only steps whose four checks all pass
+// count, since a failed check ends the step early.
+void BM_EnvFullStep(benchmark::State& state) {
+  const ortamp::SceneConfig& s = scene();
+  const ortamp::InstanceSet set =
+      ortamp::readInstanceSetFile(s, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n10.json");
+  auto world = std::make_shared<const ortamp::World>(s, 10);
+  ortamp::Env env(world);
+  std::vector<double> ms;
+  int attempts = 0;
+  double checks = 0, iks = 0;
+  for (auto _ : state) {
+    for (;;) {
+      const int k = attempts++;
+      const ortamp::Instance& inst = set.instances[(k / 9) % set.instances.size()];
+      env.reset(inst, static_cast<uint64_t>(k));
+      ortamp::Action a;
+      a.object = 1 + k % 9;
+      a.base = {0.0, 0.0};
+      a.place = {-0.9 + 0.45 * (k % 5), -0.9 + 0.3 * (k % 7)};
+      const ortamp::StepResult r = env.step(a);
+      if (r.info.failure == ortamp::Failure::kNone) {
+        ms.push_back(1000.0 * r.info.env_seconds);
+        checks += r.info.collision_checks;
+        iks += r.info.ik_solves;
+        break;
+      }
+    }
+  }
+  std::sort(ms.begin(), ms.end());
+  state.counters["median_ms"] = ms[ms.size() / 2];
+  state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
+  state.counters["checks_per_step"] = checks / ms.size();
+  state.counters["ik_per_step"] = iks / ms.size();
+  state.counters["success_share"] = static_cast<double>(ms.size()) / attempts;
+}
+BENCHMARK(BM_EnvFullStep)->Unit(benchmark::kMillisecond)->Iterations(300);
 
 }  // namespace
 
