@@ -2,6 +2,8 @@
 # The main job: installs what is missing, builds, and writes everything under results/.
 #   results/instances/   the fixed instance sets (N = 5, 10, 15; 50 each; seed 2023)
 #   results/renders/     front and top renders of instance 0 of each set
+#   results/play/        a scripted episode (relocate the blocker, grasp the target) and its motions
+#   results/bench_micro.json  the micro benchmarks (Google Benchmark JSON)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -25,4 +27,14 @@ for n in 05 10 15; do
       --width 960 --height 720 --out "results/renders/n${n}_instance0_${view}.png"
   done
 done
+echo "== scripted episode" >&2
+mkdir -p results/play
+$ortamp play --instance tests/data/one_blocker_instance.json --actions tests/data/one_blocker_actions.json \
+  --trajectory results/play/one_blocker_trajectory.json > results/play/one_blocker_steps.jsonl.tmp
+mv results/play/one_blocker_steps.jsonl.tmp results/play/one_blocker_steps.jsonl
+
+echo "== micro benchmarks (about a minute)" >&2
+build/bench_micro --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+  --benchmark_out=results/bench_micro.json.tmp --benchmark_out_format=json
+mv results/bench_micro.json.tmp results/bench_micro.json
 echo "reproduce.sh: results written under results/" >&2
