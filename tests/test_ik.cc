@@ -11,6 +11,7 @@
 #include "sim/arm_kinematics.h"
 #include "sim/ik.h"
 #include "sim/scene_config.h"
+#include "tests/test_support.h"
 
 namespace ortamp {
 namespace {
@@ -128,26 +129,25 @@ TEST(PandaIk, FullPoseFromRandomSeeds) {
 // limits (joint 4 runs into its -3.07 stop). A brute-force search (60 M random in-limit
 // configurations, each near match refined by this IK) finds 143 of the 180 interior targets
 // feasible (79 %), so the bound below is set against that ceiling, not against 100 %.
-TEST(PandaIk, SideGraspsBeforeTheShelf) {
-  const ArmConfig arm = pandaArm();
+// Side grasps where the objects stand: the scene's board and grasp height, the base at its
+// nominal pose, every approach yaw, seeded from the home pose as the environment does.
+TEST(PandaIk, SideGraspsOnTheShelfBoard) {
+  const SceneConfig scene = testing_support::defaultScene();
   IkOptions options;
-  options.max_restarts = 64;
-  const PandaIk ik(arm, gripper(), options);
-  const double base_x = 0.2;
-  int total = 0, solved = 0, interior = 0, interior_solved = 0;
-  for (int ix = 0; ix <= 6; ++ix) {
-    for (int iy = -6; iy <= 6; ++iy) {
+  options.max_restarts = 8;
+  const PandaIk ik(scene.arm, scene.gripper, options);
+  const double base_x = scene.base.x_nominal_m;
+  const double z = scene.shelf.board_top_z_m + scene.object.grasp_height_m;
+  int total = 0, solved = 0;
+  for (double x = scene.workspaceXMin() + 0.05; x <= scene.workspaceXMax() - 0.05 + 1e-9;
+       x += 0.05) {
+    for (double y = -0.3; y <= 0.3 + 1e-9; y += 0.05) {
       for (int iw = -2; iw <= 2; ++iw) {
-        const double x = 0.85 + 0.05 * ix;
-        const double y = 0.05 * iy;
-        const GraspPose t{Eigen::Vector3d(x, y, 0.72), iw * 15.0 * kPi / 180.0};
-        const IkResult r = ik.solve(t, base_x, arm.q_home_rad);
-        const bool in = x <= 1.0 + 1e-9 && std::abs(y) <= 0.2 + 1e-9;
+        const GraspPose t{Eigen::Vector3d(x, y, z), iw * 15.0 * kPi / 180.0};
+        const IkResult r = ik.solve(t, base_x, scene.arm.q_home_rad);
         ++total;
-        interior += in;
         if (!r.success) continue;
         ++solved;
-        interior_solved += in;
         double pos, ang;
         graspErrors(ik.kinematics(), t, base_x, r.q_rad, &pos, &ang);
         EXPECT_LE(pos, 1e-3);
@@ -158,9 +158,9 @@ TEST(PandaIk, SideGraspsBeforeTheShelf) {
       }
     }
   }
-  std::printf("side grasps: %d / %d solved overall, %d / %d in the interior\n", solved, total,
-              interior_solved, interior);
-  EXPECT_GE(interior_solved, 0.75 * interior);
+  std::printf("side grasps on the board: %d / %d solved\n", solved, total);
+  // The misses are the ±30° approaches to the far back corners, beyond the arm's reach.
+  EXPECT_GE(solved, 0.85 * total);
 }
 
 TEST(PandaIk, Deterministic) {
