@@ -76,9 +76,10 @@ double ArmPlanner::gripperTravel(double base_x_m, const ArmQ& a, const ArmQ& b) 
 bool ArmPlanner::isFree(mjData* d, double base_x_m, const ArmQ& q, std::string* cause) const {
   world_.setBase(d, base_x_m);
   world_.setArm(d, q);
-  const CollisionReport r = world_.collide(d, world_.scene().env.collision_tolerance_m);
-  if (r.inCollision() && cause) *cause = "collision " + r.first_pair;
-  return !r.inCollision();
+  std::string pair;
+  const bool hit = world_.inCollision(d, world_.scene().env.collision_tolerance_m, &pair);
+  if (hit && cause) *cause = "collision " + pair;
+  return !hit;
 }
 
 bool ArmPlanner::checkArc(mjData* d, double base_x_m, const ArmQ& a, const ArmQ& b, double spacing,

@@ -50,9 +50,72 @@ World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_obj
     object_mocap_.push_back(model_->body_mocapid[b]);
     object_geom_.push_back(model_->body_geomadr[b]);
   }
+
+  // Candidate pairs: what mj_collision's filters let through (contype/conaffinity, same weld
+  // body, parent weld body unless one is the world, explicit excludes), robot geoms only, since
+  // static geoms never collide with each other here.
+  const mjModel* m = model_;
+  const auto excluded = [m](int b1, int b2) {
+    const int sig1 = ((b1 + 1) << 16) + b2 + 1, sig2 = ((b2 + 1) << 16) + b1 + 1;
+    for (int i = 0; i < m->nexclude; ++i)
+      if (m->exclude_signature[i] == sig1 || m->exclude_signature[i] == sig2) return true;
+    return false;
+  };
+  for (int g1 = 0; g1 < m->ngeom; ++g1)
+    for (int g2 = g1 + 1; g2 < m->ngeom; ++g2) {
+      if (!((m->geom_contype[g1] & m->geom_conaffinity[g2]) ||
+            (m->geom_contype[g2] & m->geom_conaffinity[g1])))
+        continue;
+      const int b1 = m->geom_bodyid[g1], b2 = m->geom_bodyid[g2];
+      const int w1 = m->body_weldid[b1], w2 = m->body_weldid[b2];
+      if (w1 == w2) continue;
+      if (w1 && w2 &&
+          (w1 == m->body_weldid[m->body_parentid[w2]] ||
+           w2 == m->body_weldid[m->body_parentid[w1]]))
+        continue;
+      if (excluded(b1, b2)) continue;
+      if (m->geom_type[g1] <= m->geom_type[g2])
+        pairs_.emplace_back(g1, g2);
+      else
+        pairs_.emplace_back(g2, g1);
+    }
 }
 
 World::~World() { mj_deleteModel(model_); }
+
+std::string World::pairName(int g1, int g2) const {
+  // Unnamed geoms (link capsules) are named by their body.
+  const auto label = [&](int g) {
+    if (const char* n = mj_id2name(model_, mjOBJ_GEOM, g)) return std::string(n);
+    const char* body = mj_id2name(model_, mjOBJ_BODY, model_->geom_bodyid[g]);
+    return std::string(body ? body : "geom") + "#" + std::to_string(g);
+  };
+  return label(g1) + "|" + label(g2);
+}
+
+bool World::inCollision(mjData* d, double tolerance_m, std::string* first_pair) const {
+  updatePoses(d);
+  thread_local mjContact contacts[mjMAXCONPAIR];
+  const mjModel* m = model_;
+  for (const auto& [g1, g2] : pairs_) {
+    const double* p1 = d->geom_xpos + 3 * g1;
+    const double* p2 = d->geom_xpos + 3 * g2;
+    const double dx = p1[0] - p2[0], dy = p1[1] - p2[1], dz = p1[2] - p2[2];
+    const double reach = m->geom_rbound[g1] + m->geom_rbound[g2];
+    if (dx * dx + dy * dy + dz * dz > reach * reach) continue;
+    mjfCollision narrow = mjCOLLISIONFUNC[m->geom_type[g1]][m->geom_type[g2]];
+    if (!narrow) continue;
+    int n = 0;
+    guardedMujocoCall([&] { n = narrow(m, d, contacts, g1, g2, 0.0); });
+    for (int i = 0; i < n; ++i) {
+      if (contacts[i].dist < -tolerance_m) {
+        if (first_pair) *first_pair = pairName(g1, g2);
+        return true;
+      }
+    }
+  }
+  return false;
+}
 
 MjDataPtr World::makeData() const {
   MjDataPtr d(mj_makeData(model_));
@@ -117,17 +180,7 @@ CollisionReport World::collide(mjData* d, double tolerance_m) const {
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& c = d->contact[i];
     if (c.dist >= -tolerance_m) continue;
-    if (r.penetrating_contacts++ == 0) {
-      const char* a = mj_id2name(model_, mjOBJ_GEOM, c.geom1);
-      const char* b = mj_id2name(model_, mjOBJ_GEOM, c.geom2);
-      // Unnamed geoms (link capsules) are named by their body.
-      const auto label = [&](const char* n, int g) {
-        if (n) return std::string(n);
-        const char* body = mj_id2name(model_, mjOBJ_BODY, model_->geom_bodyid[g]);
-        return std::string(body ? body : "geom") + "#" + std::to_string(g);
-      };
-      r.first_pair = label(a, c.geom1) + "|" + label(b, c.geom2);
-    }
+    if (r.penetrating_contacts++ == 0) r.first_pair = pairName(c.geom1, c.geom2);
     r.deepest_m = std::min(r.deepest_m, static_cast<double>(c.dist));
   }
   return r;

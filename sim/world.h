@@ -63,6 +63,13 @@ class World {
   // MuJoCo's contact buffer overflowed, since the verdict would then be unreliable.
   CollisionReport collide(mjData* d, double tolerance_m = 5e-4) const;
 
+  // The same verdict as collide() (a test checks it on thousands of configurations), faster:
+  // kinematics, then MuJoCo's narrow-phase functions on a fixed list of the geom pairs that
+  // collide() would consider (robot against everything, after MuJoCo's own filters), with a
+  // bounding-sphere test first and a stop at the first penetrating contact.
+  bool inCollision(mjData* d, double tolerance_m, std::string* first_pair = nullptr) const;
+  size_t candidatePairs() const { return pairs_.size(); }
+
   int geomId(const std::string& name) const;  // throws if missing
   int bodyId(const std::string& name) const;
   int baseQposAdr() const { return base_qpos_; }
@@ -76,8 +83,10 @@ class World {
   std::array<int, 7> arm_qpos_{};
   std::array<int, 2> finger_qpos_{};
   int held_geom_ = -1;
-  std::vector<int> object_mocap_;  // mocap index per object
-  std::vector<int> object_geom_;   // geom id per object
+  std::vector<int> object_mocap_;           // mocap index per object
+  std::vector<int> object_geom_;            // geom id per object
+  std::vector<std::pair<int, int>> pairs_;  // candidate geom pairs, lower geom type first
+  std::string pairName(int g1, int g2) const;
 };
 
 // Compiles MJCF text into a model; throws UserError with MuJoCo's message.

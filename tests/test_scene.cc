@@ -5,6 +5,8 @@
 #include <random>
 
 #include "sim/errors.h"
+#include "sim/ik.h"
+#include "sim/instance.h"
 #include "sim/scene_builder.h"
 #include "sim/world.h"
 #include "tests/test_support.h"
@@ -218,6 +220,57 @@ TEST(Scene, ConfigErrorsNameTheProblem) {
               "unknown key 'extra'");
   expectError(replaced("\"x_max_m\": 0.28", "\"x_max_m\": 0.5"), "closer to the shelf");
   EXPECT_THROW(loadSceneConfig(dir + "/missing.json"), UserError);
+}
+
+}  // namespace
+}  // namespace ortamp
+
+namespace ortamp {
+namespace {
+
+// The fast collision verdict (fixed pair list, MuJoCo narrow phase) against MuJoCo's full
+// collision pass, on random configurations and on configurations reaching into the shelf.
+TEST(Scene, FastCollisionVerdictAgreesWithMuJoCosFullPass) {
+  const SceneConfig scene = testing_support::defaultScene();
+  World world(scene, 15);
+  MjDataPtr d = world.makeData();
+  const PandaIk ik(scene.arm, scene.gripper);
+  std::mt19937_64 rng(11);
+  const auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  int queries = 0, colliding = 0, disagreements = 0;
+  for (int trial = 0; trial < 2400; ++trial) {
+    if (trial % 20 == 0) world.setObjects(d.get(), generateInstance(scene, 15, rng()).objects);
+    const double base_x = scene.base.x_min_m + u() * (scene.base.x_max_m - scene.base.x_min_m);
+    ArmQ q;
+    if (trial % 2 == 0) {
+      for (int i = 0; i < 7; ++i)
+        q[i] = scene.arm.q_min_rad[i] + u() * (scene.arm.q_max_rad[i] - scene.arm.q_min_rad[i]);
+    } else {
+      // A side grasp somewhere on the board: close to objects, walls and boards.
+      const GraspPose g{{scene.workspaceXMin() + u() * scene.shelf.workspace_depth_m,
+                         scene.workspaceYMin() + u() * scene.shelf.workspace_width_m,
+                         scene.shelf.board_top_z_m + scene.object.grasp_height_m},
+                        (u() - 0.5) * 1.2};
+      const IkResult r = ik.solve(g, base_x, scene.arm.q_home_rad);
+      if (!r.success) continue;
+      q = r.q_rad;
+    }
+    world.setBase(d.get(), base_x);
+    world.setArm(d.get(), q);
+    world.setGripperOpening(d.get(), u() * scene.gripper.stroke_m);
+    world.setHeldObject(d.get(), trial % 3 == 0 ? static_cast<int>(rng() % 15) : -1);
+    const bool full = world.collide(d.get()).inCollision();
+    const bool fast = world.inCollision(d.get(), 5e-4);
+    ++queries;
+    colliding += full;
+    disagreements += full != fast;
+  }
+  std::printf("collision verdicts: %d queries, %d colliding, %d disagreements\n", queries,
+              colliding, disagreements);
+  EXPECT_GE(queries, 2000);
+  EXPECT_EQ(disagreements, 0) << "of " << queries;
+  EXPECT_GT(colliding, 200);
+  EXPECT_GT(queries - colliding, 200);
 }
 
 }  // namespace

@@ -39,6 +39,18 @@ void BM_CollisionPass(benchmark::State& state) {
 }
 BENCHMARK(BM_CollisionPass)->Unit(benchmark::kMicrosecond);
 
+// The verdict the feasibility checks use: same answer as the full pass, fewer pairs.
+void BM_CollisionVerdictFast(benchmark::State& state) {
+  ortamp::World world(scene(), 15);
+  ortamp::MjDataPtr d = world.makeData();
+  world.setObjects(d.get(), ortamp::generateInstance(scene(), 15, 1).objects);
+  int collisions = 0;
+  for (auto _ : state) collisions += world.inCollision(d.get(), 5e-4);
+  benchmark::DoNotOptimize(collisions);
+  state.counters["pairs"] = static_cast<double>(world.candidatePairs());
+}
+BENCHMARK(BM_CollisionVerdictFast)->Unit(benchmark::kMicrosecond);
+
 void BM_Render640x480(benchmark::State& state) {
   ortamp::World world(scene(), 15);
   ortamp::MjDataPtr d = world.makeData();
