@@ -24,6 +24,7 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 if(NOT Torch_FOUND)
   message(FATAL_ERROR "LibTorch not found: run scripts/setup.sh (package libtorch-dev)")
@@ -68,15 +69,31 @@ target_link_libraries(ortamp_sim PUBLIC mujoco::mujoco nlohmann_json::nlohmann_j
 target_include_directories(ortamp_sim SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_include_directories(ortamp_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+# ---- agents/ and baselines/: one source file per agent, registered by ORTAMP_REGISTER_AGENT.
+# An OBJECT library, so the static registrations are never dropped by the linker.
+file(GLOB ORTAMP_AGENT_SOURCES CONFIGURE_DEPENDS agents/*.cc baselines/*.cc)
+add_library(ortamp_agents OBJECT ${ORTAMP_AGENT_SOURCES})
+ortamp_target_defaults(ortamp_agents)
+target_link_libraries(ortamp_agents PUBLIC ortamp_sim)
+
+# ---- bench/: the runner and its reports ----
+add_library(ortamp_bench STATIC bench/bench_runner.cc bench/bench_report.cc)
+ortamp_target_defaults(ortamp_bench)
+target_compile_definitions(ortamp_bench PRIVATE ORTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Links the agents' objects only where an executable is made (they must not sit in an archive,
+# where the linker would drop the unreferenced registrations).
+target_link_libraries(ortamp_bench PUBLIC ortamp_sim Threads::Threads)
+
 # ---- the `ortamp` executable ----
 add_executable(ortamp
   bench/cli/main.cc
   bench/cli/instance_source.cc
   bench/cli/cmd_scene.cc
   bench/cli/cmd_play.cc
+  bench/cli/cmd_bench.cc
 )
 ortamp_target_defaults(ortamp)
-target_link_libraries(ortamp PRIVATE ortamp_sim CLI11::CLI11)
+target_link_libraries(ortamp PRIVATE ortamp_bench ortamp_agents CLI11::CLI11)
 
 # ---- tests ----
 enable_testing()
@@ -103,6 +120,8 @@ ortamp_test(test_cli)
 ortamp_test(test_ik)
 ortamp_test(test_feasibility)
 ortamp_test(test_env)
+ortamp_test(test_agents ortamp_bench ortamp_agents)
+ortamp_test(test_bench ortamp_bench ortamp_agents)
 
 # ---- micro benchmarks ----
 add_executable(bench_micro bench/micro/bench_micro.cc)

@@ -59,7 +59,26 @@ const char* outcomeName(SubActionOutcome o) {
   return "skipped";
 }
 
-Env::Env(std::shared_ptr<const World> world) : world_(std::move(world)), checker_(*world_) {}
+Env::Env(std::shared_ptr<const World> world)
+    : world_(std::move(world)), checker_(*world_), query_(std::make_unique<Query>(*world_)) {}
+
+bool Env::Query::canGrasp(const std::vector<ObjectXY>& objects, int id, double base_x_m) {
+  ++queries_;
+  return checker_.grasp(objects, id, base_x_m, 0).ok;
+}
+
+bool Env::Query::canRelocate(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
+                             double base_x_m) {
+  ++queries_;
+  if (!checker_.spotIsFree(objects, id, spot, nullptr)) return false;
+  return checker_.grasp(objects, id, base_x_m, 0).ok &&
+         checker_.place(objects, id, spot, base_x_m, 0).ok;
+}
+
+bool Env::Query::spotIsFree(const std::vector<ObjectXY>& objects, int id,
+                            const ObjectXY& spot) const {
+  return checker_.spotIsFree(objects, id, spot, nullptr);
+}
 
 Observation Env::reset(const Instance& instance, uint64_t seed) {
   if (instance.numObjects() != world_->numObjects())
@@ -75,6 +94,7 @@ Observation Env::reset(const Instance& instance, uint64_t seed) {
   max_actions_ = configured > 0 ? configured : world_->numObjects();
   started_ = true;
   done_ = false;
+  query_->resetCount();
   return observe();
 }
 
@@ -85,6 +105,22 @@ Observation Env::reset(uint64_t seed) {
 double Env::baseCommand(double u) const {
   const EnvConfig& e = world_->scene().env;
   return e.base_command_min_m + 0.5 * (u + 1.0) * (e.base_command_max_m - e.base_command_min_m);
+}
+
+double Env::baseToUnit(double base_x_m) const {
+  const EnvConfig& e = world_->scene().env;
+  return std::clamp(
+      2.0 * (base_x_m - e.base_command_min_m) / (e.base_command_max_m - e.base_command_min_m) - 1.0,
+      -1.0, 1.0);
+}
+
+std::array<double, 2> Env::placeToUnit(const ObjectXY& spot) const {
+  const Observation o = observe();
+  const auto unit = [](double v, double lo, double hi) {
+    return std::clamp(2.0 * (v - lo) / (hi - lo) - 1.0, -1.0, 1.0);
+  };
+  return {unit(spot.x_m, o.place_x_min_m, o.place_x_max_m),
+          unit(spot.y_m, o.place_y_min_m, o.place_y_max_m)};
 }
 
 ObjectXY Env::placeCommand(double ux, double uy) const {
@@ -121,6 +157,16 @@ Observation Env::observe() const {
   o.base_x_m = base_x_;
   o.actions_taken = step_index_;
   o.max_actions = max_actions_;
+  o.base_nominal_x_m = s.base.x_nominal_m;
+  o.robot_reference = {s.base.x_nominal_m + s.arm.mount_in_base_m[0], s.arm.mount_in_base_m[1]};
+  o.base_command_min_m = s.env.base_command_min_m;
+  o.base_command_max_m = s.env.base_command_max_m;
+  const ObjectXY lo = placeCommand(-1, -1), hi = placeCommand(1, 1);
+  o.place_x_min_m = lo.x_m;
+  o.place_y_min_m = lo.y_m;
+  o.place_x_max_m = hi.x_m;
+  o.place_y_max_m = hi.y_m;
+  o.query = query_.get();
   o.state.reserve(2 * o.ids.size());
   for (int id : o.ids) {
     const ObjectXY& p = objects_[id];

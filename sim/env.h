@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "sim/feasibility.h"
+#include "sim/feasibility_query.h"
 #include "sim/instance.h"
 #include "sim/motion.h"
 #include "sim/world.h"
@@ -49,6 +50,13 @@ struct Observation {
   double base_x_m = 0;
   int actions_taken = 0;
   int max_actions = 0;
+  double base_nominal_x_m = 0;
+  ObjectXY robot_reference;  // the point objects are numbered from (arm base at nominal pose)
+  // The action mapping, so agents can aim: [-1, 1] -> metres.
+  double base_command_min_m = 0, base_command_max_m = 0;
+  double place_x_min_m = 0, place_x_max_m = 0, place_y_min_m = 0, place_y_max_m = 0;
+  // Ground-truth checks for non-learned agents (owned by the Env; valid until the next step).
+  FeasibilityQuery* query = nullptr;
 };
 
 enum class Failure { kNone, kBaseForGrasp, kGrasp, kBaseForPlace, kPlace };
@@ -95,9 +103,11 @@ class Env {
   // Keep every accepted motion in StepInfo::segments (off by default: it allocates).
   void setRecordMotions(bool on) { record_motions_ = on; }
 
-  // The metric meaning of an action's continuous values.
+  // The metric meaning of an action's continuous values, and back.
   double baseCommand(double u) const;
   ObjectXY placeCommand(double ux, double uy) const;
+  double baseToUnit(double base_x_m) const;
+  std::array<double, 2> placeToUnit(const ObjectXY& spot) const;
 
   const World& world() const { return *world_; }
   const std::vector<ObjectXY>& objects() const { return objects_; }  // by instance id
@@ -110,8 +120,25 @@ class Env {
   std::vector<int> numbering() const;
 
  private:
+  class Query : public FeasibilityQuery {
+   public:
+    explicit Query(const World& world) : checker_(world) {}
+    bool canGrasp(const std::vector<ObjectXY>& objects, int id, double base_x_m) override;
+    bool canRelocate(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
+                     double base_x_m) override;
+    bool spotIsFree(const std::vector<ObjectXY>& objects, int id,
+                    const ObjectXY& spot) const override;
+    int queries() const override { return queries_; }
+    void resetCount() { queries_ = 0; }
+
+   private:
+    FeasibilityChecker checker_;
+    int queries_ = 0;
+  };
+
   std::shared_ptr<const World> world_;
   FeasibilityChecker checker_;
+  std::unique_ptr<Query> query_;
   std::vector<ObjectXY> objects_;
   double base_x_ = 0;
   uint64_t seed_ = 0;

@@ -74,13 +74,13 @@ bool FeasibilityChecker::spotIsFree(const std::vector<ObjectXY>& objects, int ob
   const double r = s.object.radius_m, gap = s.object.clearance_m;
   if (spot.x_m - r < s.workspaceXMin() || spot.x_m + r > s.workspaceXMax() ||
       spot.y_m - r < s.workspaceYMin() || spot.y_m + r > s.workspaceYMax()) {
-    *cause = "spot outside the workspace";
+    if (cause) *cause = "spot outside the workspace";
     return false;
   }
   for (int j = 0; j < static_cast<int>(objects.size()); ++j) {
     if (j == object) continue;
     if (std::hypot(spot.x_m - objects[j].x_m, spot.y_m - objects[j].y_m) < 2 * r + gap) {
-      *cause = "spot overlaps object " + std::to_string(j);
+      if (cause) *cause = "spot overlaps object " + std::to_string(j);
       return false;
     }
   }

@@ -13,5 +13,7 @@ Runner addInstancesCommand(CLI::App& app);
 Runner addExportCommand(CLI::App& app);
 Runner addRenderCommand(CLI::App& app);
 Runner addPlayCommand(CLI::App& app);
+Runner addAgentsCommand(CLI::App& app);
+Runner addBenchCommand(CLI::App& app);
 
 }  // namespace ortamp::cli

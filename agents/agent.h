@@ -1,0 +1,94 @@
+// The one interface every agent implements, learned or not (after OMPL's Planner: a small
+// virtual surface, settings as named parameters, registered by name).
+//
+//   reset(seed)   at the start of every episode; an agent must not carry state across episodes
+//                 beyond what it learned (train/load);
+//   act(obs)      the next action; continuous values in [-1, 1]. Non-learned agents may call
+//                 obs.query (the environment's ground-truth checks); that time is planning time.
+//
+// Thread rules: one Agent instance per thread; the bench makes one per worker by the factory.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/env.h"
+#include "sim/errors.h"
+
+namespace ortamp {
+
+// A named, documented numeric setting of an agent (like OMPL's ParamSet).
+struct AgentParam {
+  std::string name;
+  double value;
+  std::string doc;
+};
+
+class Agent {
+ public:
+  virtual ~Agent() = default;
+  virtual std::string name() const = 0;
+  virtual void reset(uint64_t seed) = 0;
+  virtual Action act(const Observation& observation) = 0;
+
+  // Settings, by name; setParam throws UserError for an unknown name.
+  const std::deque<AgentParam>& params() const { return params_; }
+  void setParam(const std::string& name, double value);
+
+  // Learned agents override these; the others say they are not learned.
+  virtual bool learned() const { return false; }
+  virtual void train(const std::string& /*out_dir*/) { notLearned("train"); }
+  virtual void save(const std::string& /*path*/) const { notLearned("save"); }
+  virtual void load(const std::string& /*path*/) { notLearned("load"); }
+
+ protected:
+  // Declares a setting with its default; returns a reference that stays valid.
+  double& declareParam(const std::string& name, double value, const std::string& doc);
+
+ private:
+  [[noreturn]] void notLearned(const char* what) const {
+    throw UserError("agent '" + name() + "' is not a learned agent: nothing to " + what);
+  }
+  std::deque<AgentParam> params_;  // a deque: declareParam references stay valid
+  std::map<std::string, size_t> index_;
+};
+
+using AgentFactory = std::function<std::unique_ptr<Agent>()>;
+
+struct AgentInfo {
+  std::string name;
+  std::string summary;
+  AgentFactory make;
+};
+
+// All agents, by name. Registration happens at static initialisation (ORTAMP_REGISTER_AGENT).
+class AgentRegistry {
+ public:
+  static AgentRegistry& instance();
+  void add(AgentInfo info);
+  std::vector<AgentInfo> all() const;  // sorted by name
+  // Throws UserError naming the known agents when `name` is not one of them.
+  std::unique_ptr<Agent> make(const std::string& name) const;
+  bool contains(const std::string& name) const { return agents_.count(name) > 0; }
+
+ private:
+  std::map<std::string, AgentInfo> agents_;
+};
+
+struct AgentRegistrar {
+  AgentRegistrar(const char* name, const char* summary, AgentFactory make) {
+    AgentRegistry::instance().add({name, summary, std::move(make)});
+  }
+};
+
+// The one line that makes an agent known to `ortamp agents`, the bench and the conformance tests.
+#define ORTAMP_REGISTER_AGENT(Class, name, summary)               \
+  static const ::ortamp::AgentRegistrar ortamp_registrar_##Class( \
+      name, summary, [] { return std::make_unique<Class>(); })
+
+}  // namespace ortamp

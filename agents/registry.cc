@@ -1,0 +1,50 @@
+#include <algorithm>
+
+#include "agents/agent.h"
+
+namespace ortamp {
+
+void Agent::setParam(const std::string& name, double value) {
+  const auto it = index_.find(name);
+  if (it == index_.end()) {
+    std::string known;
+    for (const AgentParam& p : params_) known += (known.empty() ? "" : ", ") + p.name;
+    throw UserError("agent '" + this->name() + "' has no parameter '" + name +
+                    "' (it has: " + (known.empty() ? "none" : known) + ")");
+  }
+  params_[it->second].value = value;
+}
+
+double& Agent::declareParam(const std::string& name, double value, const std::string& doc) {
+  index_[name] = params_.size();
+  params_.push_back({name, value, doc});
+  return params_.back().value;
+}
+
+AgentRegistry& AgentRegistry::instance() {
+  static AgentRegistry registry;
+  return registry;
+}
+
+void AgentRegistry::add(AgentInfo info) {
+  const std::string name = info.name;
+  agents_[name] = std::move(info);
+}
+
+std::vector<AgentInfo> AgentRegistry::all() const {
+  std::vector<AgentInfo> out;
+  for (const auto& [name, info] : agents_) out.push_back(info);
+  return out;
+}
+
+std::unique_ptr<Agent> AgentRegistry::make(const std::string& name) const {
+  const auto it = agents_.find(name);
+  if (it == agents_.end()) {
+    std::string known;
+    for (const auto& [n, info] : agents_) known += (known.empty() ? "" : ", ") + n;
+    throw UserError("unknown agent '" + name + "' (known: " + known + ")");
+  }
+  return it->second.make();
+}
+
+}  // namespace ortamp

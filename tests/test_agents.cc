@@ -1,0 +1,147 @@
+// The agent contract, for every registered agent (one parameterised suite over the registry, as
+// OMPL tests every planner through one factory), and the VFH+ histogram's geometry.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "agents/agent.h"
+#include "baselines/vfh_histogram.h"
+#include "tests/test_support.h"
+
+namespace ortamp {
+namespace {
+
+std::vector<std::string> registeredNames() {
+  std::vector<std::string> names;
+  for (const AgentInfo& info : AgentRegistry::instance().all()) names.push_back(info.name);
+  return names;
+}
+
+struct Trace {
+  std::vector<std::string> actions;
+  bool success = false;
+  bool operator==(const Trace& o) const { return actions == o.actions && success == o.success; }
+};
+
+std::string describe(const Action& a) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%d %.17g %.17g %.17g %.17g", a.object, a.base[0], a.base[1],
+                a.place[0], a.place[1]);
+  return buf;
+}
+
+// Runs one episode, checking every action against the contract on the way.
+Trace play(Env& env, Agent& agent, const Instance& inst, uint64_t seed) {
+  Trace t;
+  Observation o = env.reset(inst, seed);
+  agent.reset(seed);
+  while (!env.done()) {
+    const Action a = agent.act(o);
+    EXPECT_GE(a.object, 0);
+    EXPECT_LT(a.object, static_cast<int>(o.ids.size()));
+    for (double v : {a.base[0], a.base[1], a.place[0], a.place[1]}) {
+      EXPECT_TRUE(std::isfinite(v));
+      EXPECT_GE(v, -1.0);
+      EXPECT_LE(v, 1.0);
+    }
+    t.actions.push_back(describe(a));
+    const StepResult r = env.step(a);
+    t.success = r.terminated;
+    o = r.observation;
+  }
+  return t;
+}
+
+class AgentConformance : public ::testing::TestWithParam<std::string> {
+ protected:
+  static void SetUpTestSuite() {
+    scene_ = new SceneConfig(testing_support::defaultScene());
+    world_ = new std::shared_ptr<const World>(std::make_shared<const World>(*scene_, 5));
+    set_ = new InstanceSet(
+        readInstanceSetFile(*scene_, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json"));
+  }
+  static SceneConfig* scene_;
+  static std::shared_ptr<const World>* world_;
+  static InstanceSet* set_;
+};
+SceneConfig* AgentConformance::scene_ = nullptr;
+std::shared_ptr<const World>* AgentConformance::world_ = nullptr;
+InstanceSet* AgentConformance::set_ = nullptr;
+
+TEST_P(AgentConformance, NameMatchesTheRegistryAndLearnedApiIsHonest) {
+  std::unique_ptr<Agent> agent = AgentRegistry::instance().make(GetParam());
+  EXPECT_EQ(agent->name(), GetParam());
+  if (!agent->learned()) {
+    EXPECT_THROW(agent->save("/tmp/x"), UserError);
+    EXPECT_THROW(agent->load("/tmp/x"), UserError);
+  }
+  EXPECT_THROW(agent->setParam("no_such_parameter", 1), UserError);
+  for (const AgentParam& p : agent->params()) EXPECT_FALSE(p.doc.empty()) << p.name;
+}
+
+TEST_P(AgentConformance, ActionsInRangeAndDeterministicUnderASeed) {
+  Env env(*world_);
+  std::unique_ptr<Agent> a = AgentRegistry::instance().make(GetParam());
+  std::unique_ptr<Agent> b = AgentRegistry::instance().make(GetParam());
+  for (int i : {0, 1}) {
+    const Trace first = play(env, *a, set_->instances[i], 100 + i);
+    const Trace again = play(env, *b, set_->instances[i], 100 + i);
+    EXPECT_EQ(first, again) << "instance " << i;
+  }
+}
+
+TEST_P(AgentConformance, ResetIsHonouredAndNoStateLeaksBetweenEpisodes) {
+  Env env(*world_);
+  std::unique_ptr<Agent> fresh = AgentRegistry::instance().make(GetParam());
+  const Trace clean = play(env, *fresh, set_->instances[2], 7);
+  // The same agent object, after another episode in between, must act as a fresh one.
+  std::unique_ptr<Agent> used = AgentRegistry::instance().make(GetParam());
+  play(env, *used, set_->instances[3], 8);
+  EXPECT_EQ(play(env, *used, set_->instances[2], 7), clean);
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, AgentConformance, ::testing::ValuesIn(registeredNames()),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+TEST(AgentRegistry, ListsTheBaselinesAndRejectsUnknownNames) {
+  for (const char* name : {"vfh_plus", "random", "oracle", "nearest_first"})
+    EXPECT_TRUE(AgentRegistry::instance().contains(name)) << name;
+  try {
+    AgentRegistry::instance().make("alphago");
+    ADD_FAILURE();
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("vfh_plus"), std::string::npos) << "names the known ones";
+  }
+}
+
+TEST(VfhHistogram, ObstacleInFrontBlocksSectorZeroWithTheRightHalfAngle) {
+  VfhParams p;
+  const ObjectXY robot{0.35, 0.0};
+  // Target at x = 1.0; obstacle 0.1 m towards the robot: beta = 0, d = 0.1.
+  const std::vector<ObjectXY> objects = {{1.0, 0.0}, {0.9, 0.0}};
+  const VfhHistogram h = vfhHistogram(objects, robot, {}, p);
+  const double r = p.r_gripper_m + p.r_safety_m + 2 * p.r_object_m;  // 0.14 > d: lambda = 90
+  EXPECT_GT(r, 0.1);
+  const double mag = p.c * p.c * (p.a - p.a / (p.d_max_m * p.d_max_m) * 0.01);
+  EXPECT_NEAR(h.at(0), mag, 1e-12);
+  EXPECT_NEAR(h.at(89), mag, 1e-12);
+  EXPECT_EQ(h.at(180), 0.0) << "behind the target is free";
+  int sector = 0;
+  EXPECT_FALSE(vfhBestFreeSector(h, p, &sector));
+  // Farther away, lambda = asin(r / d): at d = 0.28, 30 degrees.
+  const std::vector<ObjectXY> far = {{1.0, 0.0}, {0.72, 0.0}};
+  const VfhHistogram hf = vfhHistogram(far, robot, {}, p);
+  const double lambda = std::asin(r / 0.28) * 180 / M_PI;
+  EXPECT_NEAR(lambda, 30.0, 1e-9);
+  EXPECT_GT(hf.at(29), 0.0);
+  EXPECT_EQ(hf.at(32), 0.0);
+  // Beyond d_max the obstacle is ignored.
+  const std::vector<ObjectXY> beyond = {{1.0, 0.0}, {0.6, 0.0}};
+  EXPECT_TRUE(vfhBestFreeSector(vfhHistogram(beyond, robot, {}, p), p, &sector));
+  EXPECT_EQ(sector, 0);
+  EXPECT_EQ(vfhBlockers(objects, robot, {}, p), std::vector<int>{1});
+  EXPECT_TRUE(vfhBlockers(objects, robot, {false, true}, p).empty()) << "removed obstacles";
+}
+
+}  // namespace
+}  // namespace ortamp

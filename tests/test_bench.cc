@@ -1,0 +1,106 @@
+// The bench: deterministic across --jobs, resumable, and its OMPL log is read by OMPL's tools.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "bench/bench_runner.h"
+#include "sim/errors.h"
+#include "tests/test_support.h"
+
+namespace ortamp {
+namespace {
+
+using testing_support::runCommand;
+
+BenchOptions smallBench(const std::string& out, int jobs) {
+  BenchOptions o;
+  o.agents = {"random", "nearest_first"};
+  o.objects = {5};
+  o.episodes = 3;
+  o.jobs = jobs;
+  o.out = out;
+  o.progress = false;
+  o.plots = false;
+  return o;
+}
+
+std::string withoutTimes(const std::vector<EpisodeRecord>& rs) {
+  std::string s;
+  for (EpisodeRecord r : rs) {
+    r.planning_ms = r.env_ms = 0;
+    s += episodeToJsonLine(r) + "\n";
+  }
+  return s;
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(Bench, JobsDoNotChangeTheResults) {
+  const std::string dir = testing_support::tempDir("bench_jobs");
+  const auto one = runBench(smallBench(dir + "/one", 1));
+  const auto two = runBench(smallBench(dir + "/two", 2));
+  ASSERT_EQ(one.size(), 6u);
+  EXPECT_EQ(withoutTimes(one), withoutTimes(two));
+  for (const char* f : {"episodes.csv", "summary.json", "table1.md", "table2.md", "ompl_n05.log"})
+    EXPECT_FALSE(readFile(dir + "/one/" + f).empty()) << f;
+  EXPECT_NE(readFile(dir + "/one/table1.md").find("Success rate (%)"), std::string::npos);
+}
+
+TEST(Bench, ResumeSkipsFinishedEpisodesAndSurvivesACutOffLine) {
+  const std::string dir = testing_support::tempDir("bench_resume");
+  const auto full = runBench(smallBench(dir + "/a", 1));
+  // Keep two finished episodes and half a line, as an interrupted run leaves it.
+  std::istringstream journal(readFile(dir + "/a/episodes.jsonl"));
+  std::string l1, l2, l3;
+  std::getline(journal, l1);
+  std::getline(journal, l2);
+  std::getline(journal, l3);
+  runCommand("mkdir -p " + dir + "/b");
+  {
+    std::ofstream out(dir + "/b/episodes.jsonl");
+    out << l1 << "\n" << l2 << "\n" << l3.substr(0, l3.size() / 2);
+  }
+  BenchOptions o = smallBench(dir + "/b", 1);
+  o.resume = true;
+  const auto resumed = runBench(o);
+  EXPECT_EQ(withoutTimes(resumed), withoutTimes(full));
+  // The two kept episodes were not rerun: their lines (timings included) are unchanged.
+  const std::string after = readFile(dir + "/b/episodes.jsonl");
+  EXPECT_NE(after.find(l1), std::string::npos);
+  EXPECT_NE(after.find(l2), std::string::npos);
+  int lines = 0;
+  for (char c : after) lines += c == '\n';
+  EXPECT_EQ(lines, 6);
+}
+
+TEST(Bench, OmplBenchmarkStatisticsReadsTheLog) {
+  const std::string dir = testing_support::tempDir("bench_ompl");
+  runBench(smallBench(dir, 1));
+  const auto r = runCommand("cd " + dir + " && ompl_benchmark_statistics ompl_n05.log -d bench.db");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto q = runCommand("sqlite3 " + dir + "/bench.db 'SELECT COUNT(*) FROM runs;'");
+  EXPECT_EQ(q.output, "6\n") << q.output;
+  const auto names =
+      runCommand("sqlite3 " + dir + "/bench.db 'SELECT name FROM plannerConfigs ORDER BY name;'");
+  EXPECT_EQ(names.output, "nearest_first\nrandom\n");
+}
+
+TEST(Bench, BadOptionsAreUserErrors) {
+  BenchOptions o = smallBench(testing_support::tempDir("bench_bad"), 1);
+  o.agents = {"nope"};
+  EXPECT_THROW(runBench(o), UserError);
+  o = smallBench(testing_support::tempDir("bench_bad2"), 1);
+  o.episodes = 51;
+  EXPECT_THROW(runBench(o), UserError) << "more episodes than the kept set holds";
+  o.episodes = 0;
+  EXPECT_THROW(runBench(o), UserError);
+}
+
+}  // namespace
+}  // namespace ortamp
