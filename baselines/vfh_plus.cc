@@ -52,9 +52,14 @@ class VfhPlusAgent : public Agent {
     });
     std::vector<bool> removed(objects.size(), false);
     for (int id : removal) removed[id] = true;
+    // The blockers beyond the removal set come after it, in case none of the set can be grasped.
+    for (int id :
+         vfhBlockers(objects, o.robot_reference, std::vector<bool>(objects.size(), false), p))
+      if (std::find(removal.begin(), removal.end(), id) == removal.end()) removal.push_back(id);
     bool have_fallback = false;
     Action fallback;
     for (int id : removal) {
+      if (!o.query->canGrasp(objects, id, base)) continue;
       int checks = 0;
       for (int k = 0; k < static_cast<int>(spot_samples_) && checks < max_checks_; ++k) {
         const ObjectXY spot = spotOf(o, unit(), unit());
@@ -65,8 +70,7 @@ class VfhPlusAgent : public Agent {
           have_fallback = true;
         }
         ++checks;
-        if (o.query->canRelocate(objects, id, spot, base))
-          return relocationAction(o, id, spot, base);
+        if (o.query->canPlace(objects, id, spot, base)) return relocationAction(o, id, spot, base);
       }
     }
     // Nothing verified: the best unverified guess (the step will tell).

@@ -67,6 +67,12 @@ bool Env::Query::canGrasp(const std::vector<ObjectXY>& objects, int id, double b
   return checker_.grasp(objects, id, base_x_m, 0).ok;
 }
 
+bool Env::Query::canPlace(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
+                          double base_x_m) {
+  ++queries_;
+  return checker_.place(objects, id, spot, base_x_m, 0).ok;
+}
+
 bool Env::Query::canRelocate(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
                              double base_x_m) {
   ++queries_;

@@ -124,6 +124,8 @@ class Env {
    public:
     explicit Query(const World& world) : checker_(world) {}
     bool canGrasp(const std::vector<ObjectXY>& objects, int id, double base_x_m) override;
+    bool canPlace(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
+                  double base_x_m) override;
     bool canRelocate(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
                      double base_x_m) override;
     bool spotIsFree(const std::vector<ObjectXY>& objects, int id,

@@ -17,6 +17,9 @@ class FeasibilityQuery {
   virtual ~FeasibilityQuery() = default;
   // objects: positions by instance id. base_x_m: where the base stands for the check.
   virtual bool canGrasp(const std::vector<ObjectXY>& objects, int id, double base_x_m) = 0;
+  // Place `id`, already in the hand, at `spot` (the board otherwise as in `objects`).
+  virtual bool canPlace(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
+                        double base_x_m) = 0;
   // Grasp `id` where it stands, then place it at `spot`, with the base at base_x_m for both.
   virtual bool canRelocate(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
                            double base_x_m) = 0;
