@@ -91,6 +91,7 @@ add_executable(ortamp
   bench/cli/cmd_scene.cc
   bench/cli/cmd_play.cc
   bench/cli/cmd_bench.cc
+  bench/cli/cmd_render_episode.cc
 )
 ortamp_target_defaults(ortamp)
 target_link_libraries(ortamp PRIVATE ortamp_bench ortamp_agents CLI11::CLI11)

@@ -1,13 +1,15 @@
-// `oracle`: a best-first search over removal orders with the environment's real feasibility
-// checks, run once at the first act of an episode; the actions of the plan it found follow.
-// Each removal puts the obstacle on the first spot of a fixed candidate list (away from the
-// target's approach) that the checks accept, with the base at the spot where the checks pass
-// (nominal first, then forward). It reports whether the instance is solvable within M_a and its
-// query budget, and the fewest relocations it found: the upper bound for the learned agents
-// (an upper bound within the budget; a larger budget can only find more).
+// `oracle`: a sampling search over removal orders with the environment's real feasibility
+// checks. At the first act of an episode (and again whenever a step did not go as the checks
+// said) it runs randomised greedy rollouts: the obstacles that block the target's approach
+// first, relocated to sampled spots that are free, do not block the target, and pass the
+// checks, with the base at its nominal pose or further forward; the rollout with the fewest
+// relocations is kept, until the query budget is spent. It reports whether the instance is
+// solvable within M_a and the budget, and the fewest relocations it found: the upper bound the
+// learned agents are measured against (within the budget: a larger one can only find more).
 #include <algorithm>
 #include <cmath>
 #include <queue>
+#include <random>
 #include <tuple>
 
 #include "agents/agent.h"
@@ -20,14 +22,17 @@ namespace {
 class OracleAgent : public Agent {
  public:
   OracleAgent()
-      : max_queries_(declareParam("max_queries", 600, "feasibility checks per episode")),
+      : max_queries_(declareParam("max_queries", 300, "feasibility checks per episode")),
         max_branch_(
-            declareParam("max_branch", 14, "obstacles tried per search node (blockers first)")),
-        spots_per_obstacle_(declareParam("spots_per_obstacle", 6,
+            declareParam("max_branch", 6, "obstacles tried per search node (blockers first)")),
+        spots_per_obstacle_(declareParam("spots_per_obstacle", 12,
                                          "relocation spots checked per obstacle and base pose")) {}
 
   std::string name() const override { return "oracle"; }
-  void reset(uint64_t /*seed*/) override {
+  void reset(uint64_t seed) override {
+    rng_.seed(seed);
+    expected_.clear();
+    planned_at_ = 0;
     plan_.clear();
     planned_ = false;
     next_ = 0;
@@ -35,7 +40,13 @@ class OracleAgent : public Agent {
 
   Action act(const Observation& o) override {
     if (!o.query) throw UserError("oracle needs the environment's feasibility query");
-    if (!planned_) search(o);
+    // (Re)plan at the start and whenever the last planned step did not go as the checks said.
+    if (!planned_ || o.actions_taken != planned_at_ + static_cast<int>(next_) ||
+        (next_ > 0 && o.positions != expected_)) {
+      plan_.clear();
+      next_ = 0;
+      search(o);
+    }
     if (next_ < plan_.size()) {
       const Step& s = plan_[next_++];
       return s.object == 0 ? graspTargetAction(o, s.base)
@@ -51,61 +62,62 @@ class OracleAgent : public Agent {
     ObjectXY spot;
     double base;
   };
-  struct Node {
-    std::vector<ObjectXY> objects;
-    std::vector<Step> steps;
-  };
 
+  // Randomised greedy rollouts through the real checks, keeping the one with the fewest
+  // relocations, until the query budget is spent: a sampling search over which obstacle to move
+  // and where. The first rollout is the plain greedy order; later ones shuffle the candidates.
   void search(const Observation& o) {
     planned_ = true;
+    planned_at_ = o.actions_taken;
     const int max_relocations = o.max_actions - o.actions_taken - 1;
     const int start_queries = o.query->queries();
     const auto budget_left = [&] { return o.query->queries() - start_queries < max_queries_; };
-    // Base poses tried: nominal, and two further forward for the back of the board.
-    const std::vector<double> bases = {o.base_nominal_x_m, o.base_nominal_x_m + 0.1,
-                                       o.base_nominal_x_m + 0.2};
-    VfhParams geometry;
-    geometry.r_object_m = o.object_radius_m;
-    // Best-first: fewest relocations first (so the first plan found has the fewest within the
-    // budget), then the fewest geometric blockers left around the target.
-    struct Ranked {
-      int relocations, blockers;
-      size_t order;
-      bool operator<(const Ranked& r) const {
-        return std::tie(relocations, blockers, order) >
-               std::tie(r.relocations, r.blockers, r.order);
-      }
-    };
-    std::vector<Node> nodes{{objectsById(o), {}}};
-    std::priority_queue<Ranked> open;
-    const auto blockers = [&](const std::vector<ObjectXY>& objects) {
-      return vfhBlockers(objects, o.robot_reference, std::vector<bool>(objects.size(), false),
-                         geometry);
-    };
-    open.push({0, static_cast<int>(blockers(nodes[0].objects).size()), 0});
-    while (!open.empty() && budget_left()) {
-      const Ranked top = open.top();
-      open.pop();
-      const Node node = nodes[top.order];
-      for (double b : bases) {
-        if (budget_left() && o.query->canGrasp(node.objects, 0, b)) {
-          plan_ = node.steps;
-          plan_.push_back({0, {}, b});
-          return;
-        }
-      }
-      if (static_cast<int>(node.steps.size()) >= max_relocations) continue;
-      for (int id : candidates(node.objects, blockers(node.objects), o.robot_reference)) {
-        if (!budget_left()) break;
+    // Base poses tried: nominal, and further forward for the back of the board.
+    const std::vector<double> bases = {o.base_nominal_x_m, o.base_nominal_x_m + 0.15};
+    geometry_.r_object_m = o.object_radius_m;
+    const std::vector<ObjectXY> start = objectsById(o);
+    bool found = false;
+    for (int rollout = 0; budget_left(); ++rollout) {
+      std::vector<ObjectXY> objects = start;
+      std::vector<Step> steps;
+      bool solved = false;
+      while (budget_left()) {
+        for (double b : bases)
+          if (!solved && budget_left() && o.query->canGrasp(objects, 0, b)) {
+            steps.push_back({0, {}, b});
+            solved = true;
+          }
+        if (solved) break;
+        // A plan no shorter than the best one so far is not worth finishing.
+        if (static_cast<int>(steps.size()) >= max_relocations ||
+            (found && steps.size() + 1 >= plan_.size()))
+          break;
+        std::vector<int> ids =
+            candidates(objects,
+                       vfhBlockers(objects, o.robot_reference,
+                                   std::vector<bool>(objects.size(), false), geometry_),
+                       o.robot_reference);
+        if (rollout > 0)
+          for (size_t k = ids.size(); k > 1; --k) std::swap(ids[k - 1], ids[rng_() % k]);
         Step step{};
-        if (!relocate(o, node.objects, id, bases, &step)) continue;
-        Node child{node.objects, node.steps};
-        child.objects[id] = step.spot;
-        child.steps.push_back(step);
-        const int left = static_cast<int>(blockers(child.objects).size());
-        nodes.push_back(std::move(child));
-        open.push({static_cast<int>(nodes.back().steps.size()), left, nodes.size() - 1});
+        bool moved = false;
+        for (int id : ids) {
+          if (!budget_left()) break;
+          if (relocate(o, objects, id, bases, &step)) {
+            moved = true;
+            break;
+          }
+        }
+        if (!moved) break;
+        objects[step.object] = step.spot;
+        steps.push_back(step);
       }
+      if (solved && (!found || steps.size() < plan_.size())) {
+        plan_ = steps;
+        found = true;
+        if (plan_.size() == 1) return;  // nothing beats grasping the target at once
+      }
+      if (rollout > 0 && !found && rollout >= 64) break;
     }
   }
 
@@ -130,7 +142,7 @@ class OracleAgent : public Agent {
   }
 
   bool relocate(const Observation& o, const std::vector<ObjectXY>& objects, int id,
-                const std::vector<double>& bases, Step* step) const {
+                const std::vector<double>& bases, Step* step) {
     // Candidate spots: a 4 x 4 grid over the board, kept off the side walls (where the palm
     // meets the wall at an angled approach), farthest from the target first.
     const ObjectXY& t = objects[0];
@@ -140,14 +152,20 @@ class OracleAgent : public Agent {
     const auto far = [&](const ObjectXY& p) { return std::hypot(p.x_m - t.x_m, p.y_m - t.y_m); };
     std::stable_sort(spots.begin(), spots.end(),
                      [&](const ObjectXY& a, const ObjectXY& b) { return far(a) > far(b); });
+    // Then random spots, as sampled placements (seeded per episode).
+    for (int k = 0; k < 32; ++k) spots.push_back(spotOf(o, unit(), 0.8 * unit()));
     for (double b : bases) {
       if (!o.query->canGrasp(objects, id, b)) continue;
       int tried = 0;
       for (const ObjectXY& spot : spots) {
         if (tried >= static_cast<int>(spots_per_obstacle_)) break;
-        // Not between the target and the robot within the gripper's reach.
-        if (spot.x_m < t.x_m + 0.05 && std::abs(spot.y_m - t.y_m) < 0.14) continue;
         if (!o.query->spotIsFree(objects, id, spot)) continue;
+        // Not where it would block the target's approach window again.
+        std::vector<ObjectXY> moved = objects;
+        moved[id] = spot;
+        const std::vector<int> now = vfhBlockers(moved, o.robot_reference,
+                                                 std::vector<bool>(moved.size(), false), geometry_);
+        if (std::find(now.begin(), now.end(), id) != now.end()) continue;
         ++tried;
         if (o.query->canPlace(objects, id, spot, b)) {
           *step = {id, spot, b};
@@ -161,6 +179,27 @@ class OracleAgent : public Agent {
   double& max_queries_;
   double& max_branch_;
   double& spots_per_obstacle_;
+  double unit() { return 2.0 * (static_cast<double>(rng_() >> 11) * 0x1.0p-53) - 1.0; }
+
+  // The positions the next observation shows if the step goes as planned, in its numbering.
+  static std::vector<ObjectXY> numberedPositions(const std::vector<ObjectXY>& by_id,
+                                                 const Observation& o) {
+    std::vector<std::pair<double, int>> order;
+    for (size_t j = 1; j < by_id.size(); ++j)
+      order.push_back(
+          {std::hypot(by_id[j].x_m - o.robot_reference.x_m, by_id[j].y_m - o.robot_reference.y_m),
+           static_cast<int>(j)});
+    std::stable_sort(order.begin(), order.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<ObjectXY> out{by_id[0]};
+    for (const auto& e : order) out.push_back(by_id[e.second]);
+    return out;
+  }
+
+  std::mt19937_64 rng_;
+  VfhParams geometry_;
+  int planned_at_ = 0;
+  std::vector<ObjectXY> expected_;
   std::vector<Step> plan_;
   bool planned_ = false;
   size_t next_ = 0;

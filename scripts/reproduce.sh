@@ -2,6 +2,8 @@
 # The main job: installs what is missing, builds, and writes everything under results/.
 #   results/instances/   the fixed instance sets (N = 5, 10, 15; 50 each; seed 2023)
 #   results/renders/     front and top renders of instance 0 of each set
+#   results/bench/       the bench: table1.md, table2.md, episodes.csv, summary.json, plots, OMPL logs
+#   results/episode/     one vfh_plus episode, a frame per sub-action and a contact sheet
 #   results/play/        a scripted episode (relocate the blocker, grasp the target) and its motions
 #   results/bench_micro.json  the micro benchmarks (Google Benchmark JSON)
 set -euo pipefail
@@ -33,8 +35,16 @@ $ortamp play --instance tests/data/one_blocker_instance.json --actions tests/dat
   --trajectory results/play/one_blocker_trajectory.json > results/play/one_blocker_steps.jsonl.tmp
 mv results/play/one_blocker_steps.jsonl.tmp results/play/one_blocker_steps.jsonl
 
+echo "== bench: Table 1 and Table 2 (a few minutes on 2 cores)" >&2
+$ortamp bench --agents vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 \
+  --jobs "${ORTAMP_JOBS:-$(nproc)}" --out results/bench
+
+echo "== one episode as pictures" >&2
+$ortamp render-episode --agent vfh_plus --instance bench/instances/n05.json --index 2 --out results/episode
+
 echo "== micro benchmarks (about a minute)" >&2
 build/bench_micro --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
   --benchmark_out=results/bench_micro.json.tmp --benchmark_out_format=json
 mv results/bench_micro.json.tmp results/bench_micro.json
+/usr/bin/python3 scripts/results_readme.py results
 echo "reproduce.sh: results written under results/" >&2

@@ -15,6 +15,10 @@ namespace ortamp {
 struct ObjectXY {
   double x_m = 0;
   double y_m = 0;
+  friend bool operator==(const ObjectXY& a, const ObjectXY& b) {
+    return a.x_m == b.x_m && a.y_m == b.y_m;
+  }
+  friend bool operator!=(const ObjectXY& a, const ObjectXY& b) { return !(a == b); }
 };
 
 struct Instance {

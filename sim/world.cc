@@ -29,7 +29,7 @@ mjModel* compileMjcf(const std::string& xml, const std::string& name_for_errors)
 
 World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_objects_(num_objects) {
   if (num_objects < 1) throw UserError("a world needs at least one object");
-  // Placeholder positions in a row at the front: setObjects moves them per mjData.
+  // Initial positions in a row at the front: setObjects moves them per mjData.
   Instance row;
   for (int i = 0; i < num_objects; ++i)
     row.objects.push_back({scene.workspaceXMin() + scene.object.radius_m,

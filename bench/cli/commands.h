@@ -15,5 +15,6 @@ Runner addRenderCommand(CLI::App& app);
 Runner addPlayCommand(CLI::App& app);
 Runner addAgentsCommand(CLI::App& app);
 Runner addBenchCommand(CLI::App& app);
+Runner addRenderEpisodeCommand(CLI::App& app);
 
 }  // namespace ortamp::cli

@@ -1,0 +1,114 @@
+#!/usr/bin/python3
+"""Writes results/README.md from what scripts/reproduce.sh produced (the bench's tables are
+copied in, so the page never disagrees with the files next to it)."""
+import json
+import os
+import sys
+
+root = sys.argv[1] if len(sys.argv) > 1 else "results"
+
+
+def read(rel):
+    with open(os.path.join(root, rel)) as f:
+        return f.read().strip()
+
+
+summary = json.load(open(os.path.join(root, "bench", "summary.json")))
+rows = []
+for agent in ("vfh_plus", "oracle"):
+    for n in ("5", "10", "15"):
+        c = summary["agents"].get(agent, {}).get(n)
+        if c and c["successes"]:
+            p = c["planning_time_ms"]
+            rows.append(f"| {agent} | {n} | {c['successes']} | {p['median']:.1f} | {p['p90']:.1f} |")
+
+page = f"""# Results
+
+Everything here was written by `scripts/reproduce.sh` from a fresh clone; rerun it to reproduce.
+Timings come from a shared 2-core machine: compare ratios within one run.
+
+## Table 1 and Table 2 — `results/bench/`
+
+`build/ortamp bench --agents vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 --jobs 2 --out results/bench`
+
+On the 50 kept instances per N (`bench/instances`, seed 2023). Wall time of the whole bench:
+{summary['wall_seconds']:.0f} s with {summary['jobs']} jobs.
+
+### Ours
+
+{read('bench/table1.md')}
+
+{read('bench/table2.md')}
+
+Planning time of successful episodes, median and 90th percentile (ms), from `summary.json`:
+
+| agent | N | successes | median | p90 |
+|---|---|---|---|---|
+""" + "\n".join(rows) + """
+
+### The paper's (Lee, Kang, Kim; Table 1 and Table 2), for comparison
+
+| Measure | N=5 Proposed | N=5 Baseline | N=10 Proposed | N=10 Baseline | N=15 Proposed | N=15 Baseline |
+|---|---|---|---|---|---|---|
+| Success rate (%) | 92 | 66 | 86 | 36 | 66 | 4 |
+| Planning time (ms) | 1.35 (0.62) | 14.44 (36.34) | 2.02 (1.48) | 127.15 (429.12) | 2.83 (1.99) | 69.97 (82.96) |
+| Number of action attempts | 1.52 (1.15) | 2.36 (1.91) | 2.86 (3.08) | 6.76 (4.36) | 6.78 (6.04) | 14.44 (2.77) |
+
+| Measure (paper, Proposed) | N=5 | N=10 | N=15 |
+|---|---|---|---|
+| # of relocated obstacles | 1.22 (0.51) | 1.70 (1.08) | 2.55 (1.20) |
+
+"Proposed" is the paper's hybrid SAC (not yet in this suite); "Baseline" is its VFH+ baseline,
+our `vfh_plus`. Our instances are harder than the paper's: the target is never graspable at the
+start, the gripper's palm is 14 cm wide, and every motion is checked with IK, collision and
+planning; the oracle row shows how many of them are solvable at all within its search budget.
+
+![planning time](bench/planning_time.png)
+![attempts](bench/attempts.png)
+
+## One episode, as pictures — `results/episode/`
+
+`build/ortamp render-episode --agent vfh_plus --instance bench/instances/n05.json --index 2 --out results/episode`
+
+![contact sheet](episode/contact_sheet.png)
+
+## Instance sets — `results/instances/`
+
+`build/ortamp instances --objects 5,10,15 --count 50 --seed 2023 --out results/instances`
+
+The same files are kept in `bench/instances/` (reproduce.sh checks they are byte-identical): these
+are the fixed instances every agent is compared on.
+
+## Renders — `results/renders/`
+
+`build/ortamp render --instance bench/instances/nNN.json --index 0 --view front|top --width 960 --height 720 --out ...`
+
+Instance 0 of each set, the robot at its nominal base pose and home arm configuration; the target
+is red, the obstacles blue. The top view hides the upper board.
+
+| N | front | top |
+|---|---|---|
+| 5 | ![](renders/n05_instance0_front.png) | ![](renders/n05_instance0_top.png) |
+| 10 | ![](renders/n10_instance0_front.png) | ![](renders/n10_instance0_top.png) |
+| 15 | ![](renders/n15_instance0_front.png) | ![](renders/n15_instance0_top.png) |
+
+## A scripted episode — `results/play/`
+
+`build/ortamp play --instance tests/data/one_blocker_instance.json --actions tests/data/one_blocker_actions.json --trajectory results/play/one_blocker_trajectory.json > results/play/one_blocker_steps.jsonl`
+
+Two objects: the target at (1.00, 0.05) and an obstacle 10 cm in front of it. Step 0 moves the
+obstacle aside (all four sub-actions pass), step 1 grasps the target (terminated, reward +10).
+
+## Micro benchmarks — `results/bench_micro.json`
+
+`build/bench_micro --benchmark_repetitions=3 --benchmark_report_aggregates_only=true --benchmark_out=results/bench_micro.json --benchmark_out_format=json`
+
+Google Benchmark's JSON: instance generation (N = 5, 10, 15), one full MuJoCo collision pass and
+the fast collision verdict (15 objects), a 640 × 480 OSMesa render (`fps`), a warm-started IK
+solve, and full environment steps that pass all four sub-actions (`median_ms`, `p99_ms` over 300
+such steps from the N = 10 set).
+"""
+tmp = os.path.join(root, "README.md.tmp")
+with open(tmp, "w") as f:
+    f.write(page)
+os.replace(tmp, os.path.join(root, "README.md"))
