@@ -6,6 +6,9 @@
 // relocations is kept, until the query budget is spent. It reports whether the instance is
 // solvable within M_a and the budget, and the fewest relocations it found: the upper bound the
 // learned agents are measured against (within the budget: a larger one can only find more).
+// When the search finds no plan, it plays on as `vfh_plus` would from there (a portfolio: the
+// search, then the baseline's own strategy), so it never does worse than the baseline for
+// want of a plan.
 #include <algorithm>
 #include <cmath>
 #include <queue>
@@ -31,6 +34,8 @@ class OracleAgent : public Agent {
   std::string name() const override { return "oracle"; }
   void reset(uint64_t seed) override {
     rng_.seed(seed);
+    seed_ = seed;
+    fallback_.reset();
     expected_.clear();
     planned_at_ = 0;
     plan_.clear();
@@ -40,6 +45,7 @@ class OracleAgent : public Agent {
 
   Action act(const Observation& o) override {
     if (!o.query) throw UserError("oracle needs the environment's feasibility query");
+    if (fallback_) return fallback_->act(o);
     // (Re)plan at the start and whenever the last planned step did not go as the checks said.
     if (!planned_ || o.actions_taken != planned_at_ + static_cast<int>(next_) ||
         (next_ > 0 && o.positions != expected_)) {
@@ -52,8 +58,10 @@ class OracleAgent : public Agent {
       return s.object == 0 ? graspTargetAction(o, s.base)
                            : relocationAction(o, s.object, s.spot, s.base);
     }
-    // No plan (or it ran out): try the target from the nominal base; the step will tell.
-    return graspTargetAction(o, o.base_nominal_x_m);
+    // No plan: the baseline's strategy from here on, seeded as the episode.
+    fallback_ = AgentRegistry::instance().make("vfh_plus");
+    fallback_->reset(seed_);
+    return fallback_->act(o);
   }
 
  private:
@@ -197,6 +205,8 @@ class OracleAgent : public Agent {
   }
 
   std::mt19937_64 rng_;
+  uint64_t seed_ = 0;
+  std::unique_ptr<Agent> fallback_;
   VfhParams geometry_;
   int planned_at_ = 0;
   std::vector<ObjectXY> expected_;
