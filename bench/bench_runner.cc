@@ -92,19 +92,6 @@ EpisodeRecord runEpisode(Env& env, Agent& agent, const Instance& inst, int n, in
   return r;
 }
 
-void makeDirs(const std::string& dir) {
-  std::string path;
-  std::stringstream in(dir);
-  std::string part;
-  if (!dir.empty() && dir[0] == '/') path = "/";
-  while (std::getline(in, part, '/')) {
-    if (part.empty()) continue;
-    path += part + "/";
-    if (::mkdir(path.c_str(), 0755) != 0 && errno != EEXIST)
-      throw UserError(dir + ": cannot create folder");
-  }
-}
-
 std::string fmtDuration(double s) {
   char buf[32];
   if (s < 60)
@@ -189,7 +176,7 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
     worlds[n] = std::make_shared<const World>(scene, n);
   }
 
-  makeDirs(opt.out);
+  makeDirectories(opt.out);
   const std::string journal_path = opt.out + "/episodes.jsonl";
   std::map<EpisodeKey, EpisodeRecord> done;
   if (opt.resume) {

@@ -1,6 +1,9 @@
 #include "sim/json_io.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <cstdio>
 #include <fstream>
@@ -41,6 +44,19 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
     throw UserError(path + ": cannot rename temporary file into place");
+  }
+}
+
+void makeDirectories(const std::string& dir) {
+  std::string path;
+  std::stringstream in(dir);
+  std::string part;
+  if (!dir.empty() && dir[0] == '/') path = "/";
+  while (std::getline(in, part, '/')) {
+    if (part.empty()) continue;
+    path += part + "/";
+    if (::mkdir(path.c_str(), 0755) != 0 && errno != EEXIST)
+      throw UserError(dir + ": cannot create folder");
   }
 }
 

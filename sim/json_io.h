@@ -12,6 +12,9 @@ nlohmann::json readJsonFile(const std::string& path);
 // Writes text to path atomically: a temporary file beside it, then rename.
 void writeFileAtomically(const std::string& path, const std::string& text);
 
+// Creates a folder and its parents (like mkdir -p); throws UserError if it cannot.
+void makeDirectories(const std::string& dir);
+
 // Typed access to a required key; throws UserError "<context>: <key> ..." when it is missing or
 // of the wrong type.
 double requireNumber(const nlohmann::json& j, const std::string& key, const std::string& context);

@@ -6,6 +6,7 @@
 #include "agents/agent.h"
 #include "bench/bench_runner.h"
 #include "bench/cli/commands.h"
+#include "bench/cli/instance_source.h"
 #include "sim/errors.h"
 
 namespace ortamp::cli {
@@ -63,19 +64,7 @@ Runner addBenchCommand(CLI::App& app) {
   return [o] {
     BenchOptions b = o->bench;
     b.agents = splitList(o->agents);
-    b.objects.clear();
-    for (const std::string& s : splitList(o->objects)) {
-      size_t used = 0;
-      int n = 0;
-      try {
-        n = std::stoi(s, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != s.size() || n < 1)
-        throw UserError("--objects: '" + s + "' is not a positive integer");
-      b.objects.push_back(n);
-    }
+    b.objects = parseIntList(o->objects, "--objects");
     if (o->seed_given && !b.instances_dir.empty())
       throw UserError("give either --instances or --seed, not both");
     b.fresh = o->seed_given;

@@ -10,6 +10,7 @@
 #include "bench/cli/instance_source.h"
 #include "sim/env.h"
 #include "sim/errors.h"
+#include "sim/json_io.h"
 #include "sim/renderer.h"
 
 namespace ortamp::cli {
@@ -65,8 +66,7 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
     const SceneConfig scene = o->scene.load();
     const Instance inst = o->source.load(scene);
     std::unique_ptr<Agent> agent = AgentRegistry::instance().make(o->agent);
-    if (std::system(("mkdir -p '" + o->out + "'").c_str()) != 0)
-      throw UserError(o->out + ": cannot create folder");
+    makeDirectories(o->out);
     auto world = std::make_shared<const World>(scene, inst.numObjects());
     Env env(world);
     env.setRecordMotions(true);

@@ -1,6 +1,4 @@
 // Subcommands that make and look at instances: `instances`, `export`, `render`.
-#include <sys/stat.h>
-
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -13,8 +11,6 @@
 #include "sim/scene_builder.h"
 
 namespace ortamp::cli {
-namespace {
-
 std::vector<int> parseIntList(const std::string& text, const std::string& option) {
   std::vector<int> out;
   std::stringstream in(text);
@@ -34,21 +30,6 @@ std::vector<int> parseIntList(const std::string& text, const std::string& option
   if (out.empty()) throw UserError(option + ": empty list");
   return out;
 }
-
-void makeDirectory(const std::string& dir) {
-  std::string path;
-  std::stringstream in(dir);
-  std::string part;
-  if (!dir.empty() && dir[0] == '/') path = "/";
-  while (std::getline(in, part, '/')) {
-    if (part.empty()) continue;
-    path += part + "/";
-    if (::mkdir(path.c_str(), 0755) != 0 && errno != EEXIST)
-      throw UserError(dir + ": cannot create folder");
-  }
-}
-
-}  // namespace
 
 Runner addInstancesCommand(CLI::App& app) {
   struct Opts {
@@ -72,7 +53,7 @@ Runner addInstancesCommand(CLI::App& app) {
     GeneratorOptions gen;
     gen.require_target_blocked = !o->allow_graspable;
     const std::vector<int> counts = parseIntList(o->objects, "--objects");
-    makeDirectory(o->out);
+    makeDirectories(o->out);
     for (int n : counts) {
       const InstanceSet set = generateInstanceSet(scene, n, o->count, o->seed, gen);
       const std::string path = o->out + "/" + instanceSetFileName(n);

@@ -5,11 +5,15 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "sim/instance.h"
 #include "sim/scene_config.h"
 
 namespace ortamp::cli {
+
+// "5,10,15" -> {5, 10, 15}; throws UserError naming the option and the bad item.
+std::vector<int> parseIntList(const std::string& text, const std::string& option);
 
 struct InstanceSource {
   std::string file;
