@@ -113,22 +113,6 @@ double Env::baseCommand(double u) const {
   return e.base_command_min_m + 0.5 * (u + 1.0) * (e.base_command_max_m - e.base_command_min_m);
 }
 
-double Env::baseToUnit(double base_x_m) const {
-  const EnvConfig& e = world_->scene().env;
-  return std::clamp(
-      2.0 * (base_x_m - e.base_command_min_m) / (e.base_command_max_m - e.base_command_min_m) - 1.0,
-      -1.0, 1.0);
-}
-
-std::array<double, 2> Env::placeToUnit(const ObjectXY& spot) const {
-  const Observation o = observe();
-  const auto unit = [](double v, double lo, double hi) {
-    return std::clamp(2.0 * (v - lo) / (hi - lo) - 1.0, -1.0, 1.0);
-  };
-  return {unit(spot.x_m, o.place_x_min_m, o.place_x_max_m),
-          unit(spot.y_m, o.place_y_min_m, o.place_y_max_m)};
-}
-
 ObjectXY Env::placeCommand(double ux, double uy) const {
   // Onto the part of the board where an object fits with its clearance to the walls.
   const SceneConfig& s = world_->scene();

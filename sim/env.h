@@ -103,11 +103,10 @@ class Env {
   // Keep every accepted motion in StepInfo::segments (off by default: it allocates).
   void setRecordMotions(bool on) { record_motions_ = on; }
 
-  // The metric meaning of an action's continuous values, and back.
+  // The metric meaning of an action's continuous values (agents invert it with
+  // agents/observation_view.h, from the ranges in the observation).
   double baseCommand(double u) const;
   ObjectXY placeCommand(double ux, double uy) const;
-  double baseToUnit(double base_x_m) const;
-  std::array<double, 2> placeToUnit(const ObjectXY& spot) const;
 
   const World& world() const { return *world_; }
   const std::vector<ObjectXY>& objects() const { return objects_; }  // by instance id

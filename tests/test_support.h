@@ -1,6 +1,9 @@
 // Shared helpers for the test suites.
 #pragma once
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <string>
 
