@@ -160,6 +160,11 @@ TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
       {"instances --objects 5,x --out OUT", "'x' is not a positive integer"},
       {"instances --objects 5 --count 0 --out OUT", "count"},
       {"render --objects 5 --out /nonexistent/dir/x.png", "cannot write"},
+      {"bench --agents nope --out OUT", "unknown agent 'nope'"},
+      {"bench --agents random --objects 7 --out OUT", "n07.json: cannot open"},
+      {"bench --agents random --seed 4 --instances OUT --out OUT", "not both"},
+      {"bench --agents random --episodes 0 --out OUT", "episodes"},
+      {"render-episode --agent nope --objects 5 --out OUT", "unknown agent 'nope'"},
   };
   for (const BadCase& c : cases) {
     std::string args = c.args;
