@@ -11,9 +11,7 @@
 // want of a plan.
 #include <algorithm>
 #include <cmath>
-#include <queue>
 #include <random>
-#include <tuple>
 
 #include "agents/agent.h"
 #include "agents/observation_view.h"

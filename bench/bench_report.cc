@@ -14,10 +14,6 @@
 #include "bench/bench_runner.h"
 #include "sim/json_io.h"
 
-#ifndef ORTAMP_SOURCE_DIR
-#define ORTAMP_SOURCE_DIR "."
-#endif
-
 namespace ortamp {
 namespace {
 

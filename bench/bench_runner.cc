@@ -24,10 +24,6 @@
 #include "sim/instance.h"
 #include "sim/json_io.h"
 
-#ifndef ORTAMP_SOURCE_DIR
-#define ORTAMP_SOURCE_DIR "."
-#endif
-
 namespace ortamp {
 namespace {
 

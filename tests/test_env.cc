@@ -197,6 +197,20 @@ TEST(EnvDeterminism, SameInstanceActionsAndSeedGiveIdenticalStepsOnAnyThread) {
   t1.join();
   EXPECT_EQ(serial, threaded[0]);
   EXPECT_EQ(serial, threaded[1]);
+
+  // Steps that pass all checks, so the comparison covers planned motions too.
+  auto small = std::make_shared<const World>(scene, 2);
+  const std::vector<Action> script = {relocate(1, 0.0, 0.0, 0.5, 0.8), graspTarget(0.0)};
+  const auto once = runEpisode(small, oneBlocker(), 3, script);
+  std::vector<std::string> twice[2];
+  std::thread u0([&] { twice[0] = runEpisode(small, oneBlocker(), 3, script); });
+  std::thread u1([&] { twice[1] = runEpisode(small, oneBlocker(), 3, script); });
+  u0.join();
+  u1.join();
+  ASSERT_EQ(once.size(), 2u);
+  EXPECT_GT(once[0].size(), 64u * 100) << "the fingerprint holds the recorded waypoints";
+  EXPECT_EQ(once, twice[0]);
+  EXPECT_EQ(once, twice[1]);
 }
 
 TEST_F(EnvTest, RecordedMotionsAreDenseAndCollisionFreeWhenReplayedInMuJoCo) {

@@ -30,18 +30,23 @@ TEST(Instance, SameSeedGivesTheIdenticalInstance) {
 }
 
 TEST(Instance, GoldenValuesPinTheGeneratorAcrossMachines) {
-  // If this fails, the generator changed and every stored instance set would differ: bump the
-  // instance format instead of editing these numbers.
+  // Written out once from this generator. If this fails, the generator changed (or a platform
+  // maps the draws differently) and every stored instance set would differ: bump the instance
+  // format instead of editing these numbers.
+  const double golden[5][2] = {{1.0897921105470101, -0.19764009146468864},
+                               {0.97478724410127682, -0.17765767437413627},
+                               {0.9354780447634391, 0.21529778873877614},
+                               {0.94474532160065139, -0.27464640219666664},
+                               {1.0603758836473174, 0.10493567487762068}};
   const Instance a = generateInstance(defaultScene(), 5, 1);
-  const InstanceSet kept = readInstanceSetFile(
-      defaultScene(), std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json");
-  const Instance first = generateInstance(defaultScene(), 5, instanceSeed(kept.seed, 5, 0));
-  ASSERT_EQ(first.numObjects(), kept.instances[0].numObjects());
+  ASSERT_EQ(a.numObjects(), 5);
   for (int i = 0; i < 5; ++i) {
-    EXPECT_EQ(first.objects[i].x_m, kept.instances[0].objects[i].x_m);
-    EXPECT_EQ(first.objects[i].y_m, kept.instances[0].objects[i].y_m);
+    EXPECT_EQ(a.objects[i].x_m, golden[i][0]) << i;
+    EXPECT_EQ(a.objects[i].y_m, golden[i][1]) << i;
   }
-  EXPECT_EQ(a.seed, 1u);
+  EXPECT_EQ(a.attempts, 2);
+  // The seed of the kept sets' first instance, from the set seed.
+  EXPECT_EQ(instanceSeed(2023, 5, 0), 15073221048194103768ULL);
 }
 
 TEST(Instance, KeptSetsAreRegeneratedExactlyFromTheirSeed) {
