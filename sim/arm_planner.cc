@@ -177,6 +177,7 @@ ArmPath ArmPlanner::plan(mjData* d, double base_x_m, const ArmQ& from, const Arm
   });
   const ob::PlannerStatus status = planner.solve(ptc);
   path.collision_checks += checks;
+  checks = 0;
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
     path.cause = std::string("RRT-Connect found no path within ") +
                  (timed_out ? std::to_string(limit) + " s" : std::to_string(budget) + " checks") +
@@ -195,8 +196,7 @@ ArmPath ArmPlanner::plan(mjData* d, double base_x_m, const ArmQ& from, const Arm
     while (j > kept.back() + 1 && !si->checkMotion(states[kept.back()], states[j])) --j;
     kept.push_back(j);
   }
-  path.collision_checks += checks;
-  checks = 0;
+  path.collision_checks += checks;  // the shortcut's own checks (the solve's were added above)
   path.q = {from};
   for (size_t k = 1; k < kept.size(); ++k) {
     if (!checkLine(d, base_x_m, sparse[kept[k - 1]], sparse[kept[k]], &path.q, &cause,

@@ -52,18 +52,22 @@ TEST(Feasibility, FarBackOrBlockedObjectsAreNot) {
 
 TEST(Feasibility, BaseMovesStayOnTheRailAndClearOfTheShelf) {
   const SceneConfig scene = defaultScene();
-  const Instance inst = generateInstance(scene, 15, 5);
   World world(scene, 15);
   FeasibilityChecker check(world);
   // The arm at home clears the shelf and every object over the whole rail, empty-handed or
-  // holding an object: base moves fail only by leaving the rail.
-  for (int held : {-1, 3}) {
-    Verdict v = check.baseMove(inst.objects, held, scene.base.x_min_m, scene.base.x_max_m);
-    EXPECT_TRUE(v.ok) << v.cause;
-    ASSERT_EQ(v.segments.size(), 1u);
-    EXPECT_GE(v.segments[0].waypoints.size(),
-              static_cast<size_t>((scene.base.x_max_m - scene.base.x_min_m) / 0.01));
+  // holding an object: base moves fail only by leaving the rail. At the far end of the rail the
+  // home pose has the hand inside the shelf, above the objects, so try many boards.
+  for (uint64_t seed = 0; seed < 100; ++seed) {
+    const Instance inst = generateInstance(scene, 15, seed);
+    for (int held : {-1, 3}) {
+      const Verdict v = check.baseMove(inst.objects, held, scene.base.x_min_m, scene.base.x_max_m);
+      ASSERT_TRUE(v.ok) << "seed " << seed << ": " << v.cause;
+      ASSERT_EQ(v.segments.size(), 1u);
+      EXPECT_GE(v.segments[0].waypoints.size(),
+                static_cast<size_t>((scene.base.x_max_m - scene.base.x_min_m) / 0.01));
+    }
   }
+  const Instance inst = generateInstance(scene, 15, 5);
   Verdict v = check.baseMove(inst.objects, -1, 0.0, scene.base.x_max_m + 0.01);
   EXPECT_FALSE(v.ok);
   EXPECT_NE(v.cause.find("chassis"), std::string::npos) << v.cause;
