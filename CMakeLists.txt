@@ -57,6 +57,7 @@ add_library(ortamp_sim STATIC
   sim/renderer.cc
   sim/arm_kinematics.cc
   sim/ik.cc
+  sim/grasp_seed_table.cc
   sim/arm_planner.cc
   sim/feasibility.cc
   sim/env.cc

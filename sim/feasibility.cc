@@ -52,20 +52,7 @@ FeasibilityChecker::FeasibilityChecker(const World& world)
   for (int s = 0; s < steps; ++s) yaws_.push_back(c.yaw_min_rad + s * c.yaw_step_rad);
   std::stable_sort(yaws_.begin(), yaws_.end(),
                    [](double a, double b) { return std::abs(a) < std::abs(b) - 1e-12; });
-  // Seeds: the IK of a grasp in the middle of the front half of the board for each yaw, with
-  // the base at its nominal pose; fixed at construction so verdicts never depend on history.
-  const SceneConfig& s = world.scene();
-  IkOptions wide;
-  wide.max_restarts = 64;
-  const PandaIk seeder(s.arm, s.gripper, wide);
-  for (double yaw : yaws_) {
-    GraspPose g;
-    g.tcp_world_m = {s.shelf.front_x_m + 0.3 * s.shelf.workspace_depth_m, 0.0,
-                     s.shelf.board_top_z_m + s.object.grasp_height_m};
-    g.yaw_rad = yaw;
-    const IkResult r = seeder.solve(g, s.base.x_max_m - 0.05, s.arm.q_home_rad);
-    yaw_seeds_.push_back(r.success ? r.q_rad : s.arm.q_home_rad);
-  }
+  seeds_ = GraspSeedTable::forScene(world.scene(), yaws_);
 }
 
 bool FeasibilityChecker::spotIsFree(const std::vector<ObjectXY>& objects, int object,
@@ -142,7 +129,7 @@ bool FeasibilityChecker::solveApproach(const ObjectXY& at, double yaw, double ba
   out->line.clear();
   GraspPose target{grasp, yaw};
   ++v->ik_solves;
-  IkResult r = ik_.solve(target, base_x_m, yaw_seeds_[yaw_index]);
+  IkResult r = ik_.solve(target, base_x_m, seeds_->seed(yaw_index, base_x_m, at.x_m, at.y_m));
   if (!r.success) {
     *cause = fmt("no IK for the grasp at yaw %.0f deg (residual %.1f mm)", yaw * 180 / M_PI,
                  r.position_error_m * 1000);

@@ -14,10 +14,12 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "sim/arm_planner.h"
+#include "sim/grasp_seed_table.h"
 #include "sim/ik.h"
 #include "sim/motion.h"
 #include "sim/world.h"
@@ -62,8 +64,8 @@ class FeasibilityChecker {
   PandaIk line_ik_;  // along the approach line: warm start only
   ArmPlanner planner_;
   MjDataPtr data_;
-  std::vector<double> yaws_;     // tried in this order: 0 first, then outwards
-  std::vector<ArmQ> yaw_seeds_;  // IK seeds per yaw: a grasp at the middle of the board
+  std::vector<double> yaws_;                     // tried in this order: 0 first, then outwards
+  std::shared_ptr<const GraspSeedTable> seeds_;  // grasp IK warm starts, shared per scene
 };
 
 }  // namespace ortamp

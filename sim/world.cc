@@ -93,28 +93,53 @@ std::string World::pairName(int g1, int g2) const {
   return label(g1) + "|" + label(g2);
 }
 
+namespace {
+
+// True when a geom with centre p and bounding radius r lies wholly outside box geom b (in any
+// orientation): then no contact between them can penetrate, so the narrow phase may be skipped.
+// The big shelf boards and the chassis pass every bounding-sphere test near them; this test is
+// what keeps the narrow phase to the pairs that are really close.
+bool outsideBox(const mjModel* m, const mjData* d, int b, const double* p, double r) {
+  const double* c = d->geom_xpos + 3 * b;
+  const double* R = d->geom_xmat + 9 * b;  // row-major: columns are the box axes in the world
+  const double* half = m->geom_size + 3 * b;
+  const double v[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+  double out2 = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double local = R[i] * v[0] + R[3 + i] * v[1] + R[6 + i] * v[2];
+    const double excess = std::abs(local) - half[i];
+    if (excess > 0) out2 += excess * excess;
+  }
+  return out2 > r * r;
+}
+
+}  // namespace
+
 bool World::inCollision(mjData* d, double tolerance_m, std::string* first_pair) const {
   updatePoses(d);
   thread_local mjContact contacts[mjMAXCONPAIR];
   const mjModel* m = model_;
-  for (const auto& [g1, g2] : pairs_) {
-    const double* p1 = d->geom_xpos + 3 * g1;
-    const double* p2 = d->geom_xpos + 3 * g2;
-    const double dx = p1[0] - p2[0], dy = p1[1] - p2[1], dz = p1[2] - p2[2];
-    const double reach = m->geom_rbound[g1] + m->geom_rbound[g2];
-    if (dx * dx + dy * dy + dz * dz > reach * reach) continue;
-    mjfCollision narrow = mjCOLLISIONFUNC[m->geom_type[g1]][m->geom_type[g2]];
-    if (!narrow) continue;
-    int n = 0;
-    guardedMujocoCall([&] { n = narrow(m, d, contacts, g1, g2, 0.0); });
-    for (int i = 0; i < n; ++i) {
-      if (contacts[i].dist < -tolerance_m) {
-        if (first_pair) *first_pair = pairName(g1, g2);
-        return true;
-      }
+  int hit = -1;
+  // One guard for the whole pass; nothing inside has a destructor, so MuJoCo's error jump is safe.
+  guardedMujocoCall([&] {
+    for (size_t k = 0; k < pairs_.size() && hit < 0; ++k) {
+      const int g1 = pairs_[k].first, g2 = pairs_[k].second;
+      const double* p1 = d->geom_xpos + 3 * g1;
+      const double* p2 = d->geom_xpos + 3 * g2;
+      const double dx = p1[0] - p2[0], dy = p1[1] - p2[1], dz = p1[2] - p2[2];
+      const double r1 = m->geom_rbound[g1], r2 = m->geom_rbound[g2];
+      if (dx * dx + dy * dy + dz * dz > (r1 + r2) * (r1 + r2)) continue;
+      if (m->geom_type[g2] == mjGEOM_BOX && outsideBox(m, d, g2, p1, r1)) continue;
+      if (m->geom_type[g1] == mjGEOM_BOX && outsideBox(m, d, g1, p2, r2)) continue;
+      mjfCollision narrow = mjCOLLISIONFUNC[m->geom_type[g1]][m->geom_type[g2]];
+      if (!narrow) continue;
+      const int n = narrow(m, d, contacts, g1, g2, 0.0);
+      for (int i = 0; i < n; ++i)
+        if (contacts[i].dist < -tolerance_m) hit = static_cast<int>(k);
     }
-  }
-  return false;
+  });
+  if (hit >= 0 && first_pair) *first_pair = pairName(pairs_[hit].first, pairs_[hit].second);
+  return hit >= 0;
 }
 
 MjDataPtr World::makeData() const {

@@ -65,8 +65,9 @@ class World {
 
   // The same verdict as collide() (a test checks it on thousands of configurations), faster:
   // kinematics, then MuJoCo's narrow-phase functions on a fixed list of the geom pairs that
-  // collide() would consider (robot against everything, after MuJoCo's own filters), with a
-  // bounding-sphere test first and a stop at the first penetrating contact.
+  // collide() would consider (robot against everything, after MuJoCo's own filters), with
+  // bounding-sphere and sphere-outside-box tests first, and a stop at the first penetrating
+  // contact.
   bool inCollision(mjData* d, double tolerance_m, std::string* first_pair = nullptr) const;
   size_t candidatePairs() const { return pairs_.size(); }
 

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include "sim/feasibility.h"
 #include "tests/test_support.h"
@@ -91,6 +92,50 @@ TEST(Feasibility, PlacementNeedsAFreeSpotInsideTheWorkspace) {
   EXPECT_TRUE(check.spotIsFree(objects, 1, {0.9, 0.21}, &cause));
   const Verdict v = check.place(objects, 1, {0.9, -0.2}, scene.base.x_nominal_m, 1);
   EXPECT_TRUE(v.ok) << v.cause;
+}
+
+TEST(GraspSeedTable, SeedsWarmStartGraspsAndAreTheSameEveryTime) {
+  const SceneConfig scene = defaultScene();
+  const std::vector<double> yaws = {0.0, 15 * M_PI / 180};
+  const GraspSeedTable a(scene, yaws), b(scene, yaws);
+  IkOptions warm_only;
+  warm_only.max_restarts = 0;
+  const PandaIk warm(scene.arm, scene.gripper, warm_only);
+  IkOptions wide;
+  wide.max_restarts = 32;
+  const PandaIk restarts(scene.arm, scene.gripper, wide);
+  int reachable = 0, from_table = 0, from_home = 0;
+  for (size_t k = 0; k < yaws.size(); ++k) {
+    EXPECT_GT(a.solvedCells(k), a.cellsPerYaw() / 2) << "yaw " << yaws[k];
+    for (double base_x : {scene.base.x_min_m, scene.base.x_nominal_m, scene.base.x_max_m})
+      for (double x = scene.workspaceXMin() + 0.04; x < scene.workspaceXMax(); x += 0.07)
+        for (double y = scene.workspaceYMin() + 0.04; y < scene.workspaceYMax(); y += 0.07) {
+          const ArmQ& qa = a.seed(k, base_x, x, y);
+          const ArmQ& qb = b.seed(k, base_x, x, y);
+          ASSERT_EQ(0, std::memcmp(qa.data(), qb.data(), sizeof qa)) << "tables differ";
+          GraspPose g;
+          g.tcp_world_m = {x, y, scene.shelf.board_top_z_m + scene.object.grasp_height_m};
+          g.yaw_rad = yaws[k];
+          if (!restarts.solve(g, base_x, scene.arm.q_home_rad).success) continue;
+          ++reachable;
+          from_table += warm.solve(g, base_x, qa).success;
+          from_home += warm.solve(g, base_x, scene.arm.q_home_rad).success;
+        }
+  }
+  // Measured: of 302 grasps that IK with restarts reaches, a warm start alone solves 294 from
+  // the table's seed and 250 from the home pose.
+  ASSERT_GT(reachable, 100);
+  EXPECT_GE(from_table, reachable * 9 / 10) << from_table << " / " << reachable;
+  EXPECT_GT(from_table, from_home) << from_home << " / " << reachable;
+  // Lookups outside the grid clamp to its edge instead of reading past it.
+  EXPECT_EQ(&a.seed(0, 0.0, 100.0, -100.0), &a.seed(0, 0.0, 50.0, -50.0));
+
+  // One table per distinct scene, shared.
+  const auto s1 = GraspSeedTable::forScene(scene, yaws), s2 = GraspSeedTable::forScene(scene, yaws);
+  EXPECT_EQ(s1.get(), s2.get());
+  SceneConfig other = scene;
+  other.arm.q_home_rad[0] += 0.01;
+  EXPECT_NE(GraspSeedTable::forScene(other, yaws).get(), s1.get());
 }
 
 }  // namespace
