@@ -22,6 +22,35 @@ for agent in ("vfh_plus", "oracle"):
             p = c["planning_time_ms"]
             rows.append(f"| {agent} | {n} | {c['successes']} | {p['median']:.1f} | {p['p90']:.1f} |")
 
+# The micro benchmarks' medians over repetitions, beside the targets of the issues.
+micro = {}
+for b in json.load(open(os.path.join(root, "bench_micro.json")))["benchmarks"]:
+    if b.get("aggregate_name") == "median":
+        micro[b["run_name"]] = b
+
+
+def figure(run, key=None):
+    b = micro.get(run)
+    if not b:
+        return "not run"
+    if key:
+        return f"{b[key]:.3g}"
+    return f"{b['real_time']:.3g} {b['time_unit']}"
+
+
+step = "BM_EnvFullStep/iterations:300"
+micro_rows = "\n".join([
+    f"| instance generation, N = 15 | {figure('BM_GenerateInstance/15')} | ≤ 1 ms |",
+    f"| full MuJoCo collision pass, 15 objects | {figure('BM_CollisionPass')} | ≤ 20 µs |",
+    f"| fast collision verdict, 15 objects | {figure('BM_CollisionVerdictFast')} | (same verdict) |",
+    f"| 640 × 480 render | {figure('BM_Render640x480/real_time', 'fps')} fps | ≥ 20 fps |",
+    f"| IK solve, warm start | {figure('BM_IkWarmStart')} | ≤ 100 µs |",
+    f"| full step, four sub-actions: median | {figure(step, 'median_ms')} ms | ≤ 5 ms |",
+    f"| full step, four sub-actions: p99 | {figure(step, 'p99_ms')} ms | ≤ 50 ms |",
+    f"| collision checks / IK solves per step | {figure(step, 'checks_per_step')} / "
+    f"{figure(step, 'ik_per_step')} | |",
+])
+
 page = f"""# Results
 
 Everything here was written by `scripts/reproduce.sh` from a fresh clone; rerun it to reproduce.
@@ -44,7 +73,7 @@ Planning time of successful episodes, median and 90th percentile (ms), from `sum
 
 | agent | N | successes | median | p90 |
 |---|---|---|---|---|
-""" + "\n".join(rows) + """
+""" + "\n".join(rows) + f"""
 
 ### The paper's (Lee, Kang, Kim; Table 1 and Table 2), for comparison
 
@@ -106,7 +135,11 @@ obstacle aside (all four sub-actions pass), step 1 grasps the target (terminated
 Google Benchmark's JSON: instance generation (N = 5, 10, 15), one full MuJoCo collision pass and
 the fast collision verdict (15 objects), a 640 × 480 OSMesa render (`fps`), a warm-started IK
 solve, and full environment steps that pass all four sub-actions (`median_ms`, `p99_ms` over 300
-such steps from the N = 10 set).
+such steps from the N = 10 set). Medians of three repetitions:
+
+| benchmark | measured | target |
+|---|---|---|
+{micro_rows}
 """
 tmp = os.path.join(root, "README.md.tmp")
 with open(tmp, "w") as f:
