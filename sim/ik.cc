@@ -152,6 +152,12 @@ IkResult runIk(const ArmKinematics& kin, const IkOptions& opt, Functor functor, 
   so.gradient_tolerance = 1e-12;
   so.parameter_tolerance = 1e-10;
   so.callbacks.push_back(&stop);
+  // With bounds, Ceres follows each LM step with a projected Armijo line search that costs more
+  // Jacobian evaluations than the step itself; the bounds still hold without it (the step is
+  // projected onto them). Measured with eight restarts: warm solves 19 -> 15 us, full poses from
+  // random seeds 958 -> 960 of 1000, side grasps on the board from the home pose 445 -> 437 of 455
+  // (the environment seeds grasps from GraspSeedTable, not from home).
+  so.max_num_line_search_step_size_iterations = 0;
 
   std::mt19937_64 rng(seed);
   IkResult best;

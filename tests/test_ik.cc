@@ -100,7 +100,7 @@ TEST(ArmKinematics, MountAndBaseOffset) {
 TEST(PandaIk, FullPoseFromRandomSeeds) {
   const ArmConfig arm = pandaArm();
   // Random targets include configurations pressed against several joint limits at once, where
-  // the bounded LM needs more starts than the default eight (958 / 1000 with 8, 998 with 30).
+  // the bounded LM needs more starts than the default eight (960 / 1000 with 8, 998 with 30).
   IkOptions options;
   options.max_restarts = 30;
   const PandaIk ik(arm, gripper(), options);

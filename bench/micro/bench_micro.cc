@@ -2,10 +2,12 @@
 //   instance generation N = 15: <= 1 ms; 640 x 480 offscreen render: >= 20 frames/s;
 //   one collision pass over the full scene (robot, shelf, 15 objects): <= 20 us;
 //   a full step of four sub-actions with real checks: median <= 5 ms, p99 <= 50 ms;
-//   one IK solve with a warm start: median <= 100 us.
+//   one IK solve with a warm start: median <= 100 us; at least 200 steps per second on one core.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <random>
+#include <string>
 #include <vector>
 
 #include "sim/env.h"
@@ -128,6 +130,40 @@ void BM_EnvFullStep(benchmark::State& state) {
   state.counters["success_share"] = static_cast<double>(ms.size()) / attempts;
 }
 BENCHMARK(BM_EnvFullStep)->Unit(benchmark::kMillisecond)->Iterations(300);
+
+// What a training loop sees: uniformly random actions (most fail one of the checks and end the
+// step early) on episodes of the N = 10 set, resetting when an episode ends. `steps_per_s` is
+// for one core; the issue asks for at least 200.
+void BM_EnvRandomActions(benchmark::State& state) {
+  const ortamp::SceneConfig& s = scene();
+  const ortamp::InstanceSet set =
+      ortamp::readInstanceSetFile(s, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n10.json");
+  auto world = std::make_shared<const ortamp::World>(s, 10);
+  ortamp::Env env(world);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int episode = 0, steps = 0, successes = 0;
+  double env_seconds = 0;
+  env.reset(set.instances[0], 0);
+  for (auto _ : state) {
+    ortamp::Action a;
+    a.object = static_cast<int>(rng() % 10);
+    a.base = {unit(rng), unit(rng)};
+    a.place = {unit(rng), unit(rng)};
+    const ortamp::StepResult r = env.step(a);
+    ++steps;
+    successes += r.info.failure == ortamp::Failure::kNone;
+    env_seconds += r.info.env_seconds;
+    if (r.terminated || r.truncated) {
+      ++episode;
+      env.reset(set.instances[episode % set.instances.size()], static_cast<uint64_t>(episode));
+    }
+  }
+  state.counters["steps_per_s"] = steps / env_seconds;
+  state.counters["mean_ms"] = 1000.0 * env_seconds / steps;
+  state.counters["success_share"] = static_cast<double>(successes) / steps;
+}
+BENCHMARK(BM_EnvRandomActions)->Unit(benchmark::kMillisecond)->Iterations(2000);
 
 }  // namespace
 
