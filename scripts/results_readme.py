@@ -49,6 +49,8 @@ micro_rows = "\n".join([
     f"| full step, four sub-actions: p99 | {figure(step, 'p99_ms')} ms | ≤ 50 ms |",
     f"| collision checks / IK solves per step | {figure(step, 'checks_per_step')} / "
     f"{figure(step, 'ik_per_step')} | |",
+    f"| steps per second, random actions, one core | "
+    f"{figure('BM_EnvRandomActions/iterations:2000', 'steps_per_s')} | ≥ 200 |",
 ])
 
 page = f"""# Results
@@ -135,7 +137,8 @@ obstacle aside (all four sub-actions pass), step 1 grasps the target (terminated
 Google Benchmark's JSON: instance generation (N = 5, 10, 15), one full MuJoCo collision pass and
 the fast collision verdict (15 objects), a 640 × 480 OSMesa render (`fps`), a warm-started IK
 solve, and full environment steps that pass all four sub-actions (`median_ms`, `p99_ms` over 300
-such steps from the N = 10 set). Medians of three repetitions:
+such steps from the N = 10 set), and what a training loop sees: random actions, most of them failing
+a check (`steps_per_s`). Medians of three repetitions:
 
 | benchmark | measured | target |
 |---|---|---|
