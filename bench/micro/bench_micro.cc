@@ -23,6 +23,13 @@ const ortamp::SceneConfig& scene() {
   return s;
 }
 
+// The kept N = 10 instance set that the bench runs on.
+const ortamp::InstanceSet& keptSet10() {
+  static const ortamp::InstanceSet set = ortamp::readInstanceSetFile(
+      scene(), std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n10.json");
+  return set;
+}
+
 void BM_GenerateInstance(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   uint64_t seed = 0;
@@ -96,11 +103,8 @@ BENCHMARK(BM_IkWarmStart)->Unit(benchmark::kMicrosecond);
 // instances of the N = 10 set, moved to spots on a grid; only steps whose four checks all pass
 // count, since a failed check ends the step early.
 void BM_EnvFullStep(benchmark::State& state) {
-  const ortamp::SceneConfig& s = scene();
-  const ortamp::InstanceSet set =
-      ortamp::readInstanceSetFile(s, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n10.json");
-  auto world = std::make_shared<const ortamp::World>(s, 10);
-  ortamp::Env env(world);
+  const ortamp::InstanceSet& set = keptSet10();
+  ortamp::Env env(std::make_shared<const ortamp::World>(scene(), 10));
   std::vector<double> ms;
   int attempts = 0;
   double checks = 0, iks = 0;
@@ -135,11 +139,8 @@ BENCHMARK(BM_EnvFullStep)->Unit(benchmark::kMillisecond)->Iterations(300);
 // step early) on episodes of the N = 10 set, resetting when an episode ends. `steps_per_s` is
 // for one core; the issue asks for at least 200.
 void BM_EnvRandomActions(benchmark::State& state) {
-  const ortamp::SceneConfig& s = scene();
-  const ortamp::InstanceSet set =
-      ortamp::readInstanceSetFile(s, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n10.json");
-  auto world = std::make_shared<const ortamp::World>(s, 10);
-  ortamp::Env env(world);
+  const ortamp::InstanceSet& set = keptSet10();
+  ortamp::Env env(std::make_shared<const ortamp::World>(scene(), 10));
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   int episode = 0, steps = 0, successes = 0;
