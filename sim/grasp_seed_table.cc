@@ -1,7 +1,6 @@
 #include "sim/grasp_seed_table.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -141,14 +140,17 @@ std::shared_ptr<const GraspSeedTable> GraspSeedTable::forScene(const SceneConfig
 }
 
 int GraspSeedTable::cellIndex(double dx_m, double dy_m) const {
-  const int ix = std::clamp(static_cast<int>(std::lround((dx_m - dx0_m_) / kCellM)), 0, nx_ - 1);
-  const int iy = std::clamp(static_cast<int>(std::lround((dy_m - dy0_m_) / kCellM)), 0, ny_ - 1);
-  return ix * ny_ + iy;
+  // Clamped as doubles first, so a far-off (or non-finite) position maps to an edge cell.
+  const auto index = [](double offset_m, int n) {
+    const double cell = offset_m / kCellM;
+    if (!(cell > 0)) return 0;
+    return static_cast<int>(std::lround(std::min(cell, static_cast<double>(n - 1))));
+  };
+  return index(dx_m - dx0_m_, nx_) * ny_ + index(dy_m - dy0_m_, ny_);
 }
 
 const ArmQ& GraspSeedTable::seed(size_t yaw_index, double base_x_m, double x_m, double y_m) const {
-  assert(yaw_index < seeds_.size());
-  return seeds_[yaw_index][cellIndex(x_m - base_x_m - mount_x_m_, y_m - mount_y_m_)];
+  return seeds_.at(yaw_index)[cellIndex(x_m - base_x_m - mount_x_m_, y_m - mount_y_m_)];
 }
 
 }  // namespace ortamp

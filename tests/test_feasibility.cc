@@ -129,6 +129,8 @@ TEST(GraspSeedTable, SeedsWarmStartGraspsAndAreTheSameEveryTime) {
   EXPECT_GT(from_table, from_home) << from_home << " / " << reachable;
   // Lookups outside the grid clamp to its edge instead of reading past it.
   EXPECT_EQ(&a.seed(0, 0.0, 100.0, -100.0), &a.seed(0, 0.0, 50.0, -50.0));
+  EXPECT_EQ(&a.seed(0, 0.0, std::nan(""), 0.0), &a.seed(0, 0.0, -100.0, 0.0));
+  EXPECT_THROW(a.seed(yaws.size(), 0.0, 1.0, 0.0), std::out_of_range);
 
   // One table per distinct scene, shared.
   const auto s1 = GraspSeedTable::forScene(scene, yaws), s2 = GraspSeedTable::forScene(scene, yaws);

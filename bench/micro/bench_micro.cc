@@ -137,7 +137,8 @@ BENCHMARK(BM_EnvFullStep)->Unit(benchmark::kMillisecond)->Iterations(300);
 
 // What a training loop sees: uniformly random actions (most fail one of the checks and end the
 // step early) on episodes of the N = 10 set, resetting when an episode ends. `steps_per_s` is
-// for one core; the issue asks for at least 200.
+// for one core, from the time the environment reports for its steps (resets excluded); the
+// issue asks for at least 200.
 void BM_EnvRandomActions(benchmark::State& state) {
   const ortamp::InstanceSet& set = keptSet10();
   ortamp::Env env(std::make_shared<const ortamp::World>(scene(), 10));
