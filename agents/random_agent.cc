@@ -2,6 +2,7 @@
 #include <random>
 
 #include "agents/agent.h"
+#include "sim/random.h"
 
 namespace ortamp {
 namespace {
@@ -19,7 +20,7 @@ class RandomAgent : public Agent {
   }
 
  private:
-  double unit() { return 2.0 * (static_cast<double>(rng_() >> 11) * 0x1.0p-53) - 1.0; }
+  double unit() { return unitSymmetric(rng_); }
   std::mt19937_64 rng_;
 };
 

@@ -1,6 +1,7 @@
 // `oracle`: a sampling search over removal orders with the environment's real feasibility
-// checks. At the first act of an episode (and again whenever a step did not go as the checks
-// said) it runs randomised greedy rollouts: the obstacles that block the target's approach
+// checks. At every act it searches afresh from the state it is shown (so a step that went
+// otherwise than the checks said is planned around) and plays the first step of the best plan.
+// The search runs randomised greedy rollouts: the obstacles that block the target's approach
 // first, relocated to sampled spots that are free, do not block the target, and pass the
 // checks, with the base at its nominal pose or further forward; the rollout with the fewest
 // relocations is kept, until the query budget is spent. It reports whether the instance is
@@ -16,6 +17,7 @@
 #include "agents/agent.h"
 #include "agents/observation_view.h"
 #include "baselines/vfh_histogram.h"
+#include "sim/random.h"
 
 namespace ortamp {
 namespace {
@@ -34,25 +36,14 @@ class OracleAgent : public Agent {
     rng_.seed(seed);
     seed_ = seed;
     fallback_.reset();
-    expected_.clear();
-    planned_at_ = 0;
-    plan_.clear();
-    planned_ = false;
-    next_ = 0;
   }
 
   Action act(const Observation& o) override {
     if (!o.query) throw UserError("oracle needs the environment's feasibility query");
     if (fallback_) return fallback_->act(o);
-    // (Re)plan at the start and whenever the last planned step did not go as the checks said.
-    if (!planned_ || o.actions_taken != planned_at_ + static_cast<int>(next_) ||
-        (next_ > 0 && o.positions != expected_)) {
-      plan_.clear();
-      next_ = 0;
-      search(o);
-    }
-    if (next_ < plan_.size()) {
-      const Step& s = plan_[next_++];
+    search(o);
+    if (!plan_.empty()) {
+      const Step& s = plan_.front();
       return s.object == 0 ? graspTargetAction(o, s.base)
                            : relocationAction(o, s.object, s.spot, s.base);
     }
@@ -73,8 +64,7 @@ class OracleAgent : public Agent {
   // relocations, until the query budget is spent: a sampling search over which obstacle to move
   // and where. The first rollout is the plain greedy order; later ones shuffle the candidates.
   void search(const Observation& o) {
-    planned_ = true;
-    planned_at_ = o.actions_taken;
+    plan_.clear();
     const int max_relocations = o.max_actions - o.actions_taken - 1;
     const int start_queries = o.query->queries();
     const auto budget_left = [&] { return o.query->queries() - start_queries < max_queries_; };
@@ -103,7 +93,7 @@ class OracleAgent : public Agent {
                        vfhBlockers(objects, o.robot_reference,
                                    std::vector<bool>(objects.size(), false), geometry_),
                        o.robot_reference);
-        if (rollout > 0)
+        if (rollout > 0)  // the first rollout keeps the plain greedy order
           for (size_t k = ids.size(); k > 1; --k) std::swap(ids[k - 1], ids[rng_() % k]);
         Step step{};
         bool moved = false;
@@ -123,7 +113,7 @@ class OracleAgent : public Agent {
         found = true;
         if (plan_.size() == 1) return;  // nothing beats grasping the target at once
       }
-      if (rollout > 0 && !found && rollout >= 64) break;
+      if (!found && rollout >= 64) break;  // 65 rollouts without a plan: give up
     }
   }
 
@@ -131,17 +121,15 @@ class OracleAgent : public Agent {
   // group nearest the robot first: those are the ones the gripper reaches.
   std::vector<int> candidates(const std::vector<ObjectXY>& objects, std::vector<int> ids,
                               const ObjectXY& robot) const {
-    const auto d = [](const ObjectXY& a, const ObjectXY& b) {
-      return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m);
+    const auto nearer = [&](int x, int y) {
+      return distance(objects[x], robot) < distance(objects[y], robot);
     };
-    std::sort(ids.begin(), ids.end(),
-              [&](int x, int y) { return d(objects[x], robot) < d(objects[y], robot); });
+    std::sort(ids.begin(), ids.end(), nearer);
     std::vector<int> rest;
     for (size_t j = 1; j < objects.size(); ++j)
       if (std::find(ids.begin(), ids.end(), static_cast<int>(j)) == ids.end())
         rest.push_back(static_cast<int>(j));
-    std::sort(rest.begin(), rest.end(),
-              [&](int x, int y) { return d(objects[x], robot) < d(objects[y], robot); });
+    std::sort(rest.begin(), rest.end(), nearer);
     ids.insert(ids.end(), rest.begin(), rest.end());
     if (ids.size() > static_cast<size_t>(max_branch_)) ids.resize(static_cast<size_t>(max_branch_));
     return ids;
@@ -155,7 +143,7 @@ class OracleAgent : public Agent {
     std::vector<ObjectXY> spots;
     for (double ux : {-0.7, -0.2, 0.3, 0.8})
       for (double uy : {-0.6, -0.2, 0.2, 0.6}) spots.push_back(spotOf(o, ux, uy));
-    const auto far = [&](const ObjectXY& p) { return std::hypot(p.x_m - t.x_m, p.y_m - t.y_m); };
+    const auto far = [&](const ObjectXY& p) { return distance(p, t); };
     std::stable_sort(spots.begin(), spots.end(),
                      [&](const ObjectXY& a, const ObjectXY& b) { return far(a) > far(b); });
     // Then random spots, as sampled placements (seeded per episode).
@@ -185,38 +173,19 @@ class OracleAgent : public Agent {
   double& max_queries_;
   double& max_branch_;
   double& spots_per_obstacle_;
-  double unit() { return 2.0 * (static_cast<double>(rng_() >> 11) * 0x1.0p-53) - 1.0; }
-
-  // The positions the next observation shows if the step goes as planned, in its numbering.
-  static std::vector<ObjectXY> numberedPositions(const std::vector<ObjectXY>& by_id,
-                                                 const Observation& o) {
-    std::vector<std::pair<double, int>> order;
-    for (size_t j = 1; j < by_id.size(); ++j)
-      order.push_back(
-          {std::hypot(by_id[j].x_m - o.robot_reference.x_m, by_id[j].y_m - o.robot_reference.y_m),
-           static_cast<int>(j)});
-    std::stable_sort(order.begin(), order.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first; });
-    std::vector<ObjectXY> out{by_id[0]};
-    for (const auto& e : order) out.push_back(by_id[e.second]);
-    return out;
-  }
+  double unit() { return unitSymmetric(rng_); }
 
   std::mt19937_64 rng_;
   uint64_t seed_ = 0;
   std::unique_ptr<Agent> fallback_;
   VfhParams geometry_;
-  int planned_at_ = 0;
-  std::vector<ObjectXY> expected_;
-  std::vector<Step> plan_;
-  bool planned_ = false;
-  size_t next_ = 0;
+  std::vector<Step> plan_;  // the best plan of the last search, the step to play first
 };
 
 }  // namespace
 
 ORTAMP_REGISTER_AGENT(
     OracleAgent, "oracle",
-    "breadth-first search over removal orders with the real checks (upper bound)");
+    "randomised greedy rollouts over removal orders with the real checks (upper bound)");
 
 }  // namespace ortamp

@@ -12,6 +12,7 @@
 #include "agents/agent.h"
 #include "agents/observation_view.h"
 #include "baselines/vfh_histogram.h"
+#include "sim/random.h"
 
 namespace ortamp {
 namespace {
@@ -48,7 +49,7 @@ class VfhPlusAgent : public Agent {
     if (removal.empty()) removal = nearestToTarget(objects);
     // Relocate the one nearest the robot first: it is the one the gripper can reach.
     std::sort(removal.begin(), removal.end(), [&](int x, int y) {
-      return dist(objects[x], o.robot_reference) < dist(objects[y], o.robot_reference);
+      return distance(objects[x], o.robot_reference) < distance(objects[y], o.robot_reference);
     });
     std::vector<bool> removed(objects.size(), false);
     for (int id : removal) removed[id] = true;
@@ -91,10 +92,6 @@ class VfhPlusAgent : public Agent {
     return p;
   }
 
-  static double dist(const ObjectXY& a, const ObjectXY& b) {
-    return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m);
-  }
-
   // Breadth-first over removal sets, smallest first: the first set that opens a sector.
   std::vector<int> removalSet(const std::vector<ObjectXY>& objects, const ObjectXY& robot,
                               const VfhParams& p) const {
@@ -125,7 +122,7 @@ class VfhPlusAgent : public Agent {
     std::vector<int> ids;
     for (size_t j = 1; j < objects.size(); ++j) ids.push_back(static_cast<int>(j));
     std::sort(ids.begin(), ids.end(), [&](int x, int y) {
-      return dist(objects[x], objects[0]) < dist(objects[y], objects[0]);
+      return distance(objects[x], objects[0]) < distance(objects[y], objects[0]);
     });
     if (ids.size() > 1) ids.resize(1);
     return ids;
@@ -141,7 +138,7 @@ class VfhPlusAgent : public Agent {
     return false;
   }
 
-  double unit() { return 2.0 * (static_cast<double>(rng_() >> 11) * 0x1.0p-53) - 1.0; }
+  double unit() { return unitSymmetric(rng_); }
 
   double& eta_deg_;
   double& r_gripper_;

@@ -52,9 +52,35 @@ std::string num(double v, int digits) {
   return buf;
 }
 
+// One agent at one N: its episodes, and the statistics both the summary and the tables show.
 struct Cell {
   std::vector<const EpisodeRecord*> all, ok;
+  Stats planning_ms, attempts, relocated;  // over successful, all, successful episodes
+  int agent_errors = 0;
+  double successRate() const {
+    return all.empty() ? 0.0 : static_cast<double>(ok.size()) / all.size();
+  }
+  void summarise() {
+    std::vector<double> plan, att, rel;
+    for (const EpisodeRecord* r : ok) {
+      plan.push_back(r->planning_ms);
+      rel.push_back(r->relocated);
+    }
+    for (const EpisodeRecord* r : all) {
+      att.push_back(r->attempts);
+      agent_errors += !r->error.empty();
+    }
+    planning_ms = stats(plan);
+    attempts = stats(att);
+    relocated = stats(rel);
+  }
 };
+
+// "mean (std)", as the paper's tables; a dash when there is nothing to average.
+std::string meanStd(const Stats& s, int digits) {
+  if (s.count == 0) return "–";
+  return num(s.mean, digits) + " (" + num(s.std, digits) + ")";
+}
 
 }  // namespace
 
@@ -66,6 +92,8 @@ void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>
     c.all.push_back(&r);
     if (r.success) c.ok.push_back(&r);
   }
+  for (auto& [agent, by_n] : cells)
+    for (auto& [n, c] : by_n) c.summarise();
 
   // episodes.csv
   std::ostringstream csv;
@@ -83,24 +111,16 @@ void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>
   json agents = json::object();
   for (const auto& [agent, by_n] : cells)
     for (const auto& [n, c] : by_n) {
-      std::vector<double> plan, att, rel;
-      for (const EpisodeRecord* r : c.ok) {
-        plan.push_back(r->planning_ms);
-        rel.push_back(r->relocated);
-      }
-      for (const EpisodeRecord* r : c.all) att.push_back(r->attempts);
-      const Stats p = stats(plan), a = stats(att), l = stats(rel);
-      int errors = 0;
-      for (const EpisodeRecord* r : c.all) errors += !r->error.empty();
+      const Stats &p = c.planning_ms, &a = c.attempts, &l = c.relocated;
       agents[agent][std::to_string(n)] = {
           {"episodes", c.all.size()},
           {"successes", c.ok.size()},
-          {"success_rate", c.all.empty() ? 0.0 : static_cast<double>(c.ok.size()) / c.all.size()},
+          {"success_rate", c.successRate()},
           {"planning_time_ms",
            {{"mean", p.mean}, {"std", p.std}, {"median", p.median}, {"p90", p.p90}}},
           {"attempts", {{"mean", a.mean}, {"std", a.std}}},
           {"relocated", {{"mean", l.mean}, {"std", l.std}}},
-          {"agent_errors", errors}};
+          {"agent_errors", c.agent_errors}};
     }
   const json summary = {
       {"agents", agents},
@@ -130,36 +150,17 @@ void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>
       for (const std::string& a : opt.agents) line += " " + cellText(cells[a][n]) + " |";
     return line + "\n";
   };
-  const auto meanStd = [](std::vector<double> v, int digits) {
-    if (v.empty()) return std::string("–");
-    const Stats s = stats(std::move(v));
-    return num(s.mean, digits) + " (" + num(s.std, digits) + ")";
-  };
   t1 << "Table 1: success rate, planning time and action attempts; " << opt.episodes
      << " instances per N. Mean (standard deviation); planning time over successful episodes.\n\n"
      << head << "\n"
      << rule << "\n";
-  t1 << row("Success rate (%)", [](const Cell& c) {
-    return num(c.all.empty() ? 0.0 : 100.0 * c.ok.size() / c.all.size(), 0);
-  });
-  t1 << row("Planning time (ms)", [&](const Cell& c) {
-    std::vector<double> v;
-    for (const EpisodeRecord* r : c.ok) v.push_back(r->planning_ms);
-    return meanStd(v, 2);
-  });
-  t1 << row("Number of action attempts", [&](const Cell& c) {
-    std::vector<double> v;
-    for (const EpisodeRecord* r : c.all) v.push_back(r->attempts);
-    return meanStd(v, 2);
-  });
+  t1 << row("Success rate (%)", [](const Cell& c) { return num(100.0 * c.successRate(), 0); });
+  t1 << row("Planning time (ms)", [](const Cell& c) { return meanStd(c.planning_ms, 2); });
+  t1 << row("Number of action attempts", [](const Cell& c) { return meanStd(c.attempts, 2); });
   t2 << "Table 2: obstacles relocated in successful episodes. Mean (standard deviation).\n\n"
      << head << "\n"
      << rule << "\n";
-  t2 << row("# of relocated obstacles", [&](const Cell& c) {
-    std::vector<double> v;
-    for (const EpisodeRecord* r : c.ok) v.push_back(r->relocated);
-    return meanStd(v, 2);
-  });
+  t2 << row("# of relocated obstacles", [](const Cell& c) { return meanStd(c.relocated, 2); });
   writeFileAtomically(opt.out + "/table1.md", t1.str());
   writeFileAtomically(opt.out + "/table2.md", t2.str());
 

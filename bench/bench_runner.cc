@@ -23,6 +23,7 @@
 #include "sim/errors.h"
 #include "sim/instance.h"
 #include "sim/json_io.h"
+#include "sim/random.h"
 
 namespace ortamp {
 namespace {
@@ -33,10 +34,7 @@ using Clock = std::chrono::steady_clock;
 using EpisodeKey = std::tuple<std::string, int, int>;  // agent, N, index
 
 uint64_t episodeSeed(uint64_t instance_seed) {
-  uint64_t x = instance_seed + 0x632be59bd9b4e019ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
+  return splitmixFinalize(instance_seed + 0x632be59bd9b4e019ULL);
 }
 
 std::string joinFailures(const std::vector<std::string>& codes) {

@@ -55,12 +55,13 @@ micro_rows = "\n".join([
 
 page = f"""# Results
 
-Everything here was written by `scripts/reproduce.sh` from a fresh clone; rerun it to reproduce.
+Everything here was written by `scripts/reproduce.sh` at the commit that holds it; run it in a fresh
+clone to reproduce (counts and success rates come out the same; timings vary with the machine).
 Timings come from a shared 2-core machine: compare ratios within one run.
 
 ## Table 1 and Table 2 — `results/bench/`
 
-`build/ortamp bench --agents vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 --jobs 2 --out results/bench`
+`build/ortamp bench --agents vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 --jobs {summary['jobs']} --out results/bench` (`scripts/reproduce.sh` passes `--jobs $(nproc)`)
 
 On the 50 kept instances per N (`bench/instances`, seed 2023). Wall time of the whole bench:
 {summary['wall_seconds']:.0f} s with {summary['jobs']} jobs.

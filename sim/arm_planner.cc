@@ -206,7 +206,6 @@ ArmPath ArmPlanner::plan(mjData* d, double base_x_m, const ArmQ& from, const Arm
     }
   }
   path.ok = true;
-  path.used_rrt = true;
   return path;
 }
 

@@ -21,9 +21,8 @@ namespace ortamp {
 
 struct ArmPath {
   bool ok = false;
-  std::string cause;      // why not, when !ok
-  std::vector<ArmQ> q;    // from the start to the goal, both included
-  bool used_rrt = false;  // the straight line collided and RRT-Connect found the way
+  std::string cause;    // why not, when !ok
+  std::vector<ArmQ> q;  // from the start to the goal, both included
   int collision_checks = 0;
 };
 

@@ -6,16 +6,14 @@
 #include <numeric>
 
 #include "sim/errors.h"
+#include "sim/random.h"
 
 namespace ortamp {
 namespace {
 
 uint64_t stepSeed(uint64_t episode_seed, int step, int sub) {
-  uint64_t x = episode_seed * 0x9e3779b97f4a7c15ULL + static_cast<uint64_t>(step) * 1000003ULL +
-               static_cast<uint64_t>(sub);
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
+  return splitmixFinalize(episode_seed * 0x9e3779b97f4a7c15ULL +
+                          static_cast<uint64_t>(step) * 1000003ULL + static_cast<uint64_t>(sub));
 }
 
 void checkUnit(double v, const char* name) {
@@ -60,7 +58,7 @@ const char* outcomeName(SubActionOutcome o) {
 }
 
 Env::Env(std::shared_ptr<const World> world)
-    : world_(std::move(world)), checker_(*world_), query_(std::make_unique<Query>(*world_)) {}
+    : world_(std::move(world)), checker_(*world_), query_(std::make_unique<Query>(checker_)) {}
 
 bool Env::Query::canGrasp(const std::vector<ObjectXY>& objects, int id, double base_x_m) {
   ++queries_;
@@ -122,14 +120,17 @@ ObjectXY Env::placeCommand(double ux, double uy) const {
   return {x0 + 0.5 * (ux + 1.0) * (x1 - x0), y0 + 0.5 * (uy + 1.0) * (y1 - y0)};
 }
 
-std::vector<int> Env::numbering() const {
+ObjectXY Env::robotReference() const {
   const SceneConfig& s = world_->scene();
-  const double rx = s.base.x_nominal_m + s.arm.mount_in_base_m[0], ry = s.arm.mount_in_base_m[1];
+  return {s.base.x_nominal_m + s.arm.mount_in_base_m[0], s.arm.mount_in_base_m[1]};
+}
+
+std::vector<int> Env::numbering() const {
+  const ObjectXY robot = robotReference();
   std::vector<int> order(objects_.size() - 1);
   std::iota(order.begin(), order.end(), 1);
   std::vector<double> dist(objects_.size());
-  for (size_t i = 0; i < objects_.size(); ++i)
-    dist[i] = std::hypot(objects_[i].x_m - rx, objects_[i].y_m - ry);
+  for (size_t i = 0; i < objects_.size(); ++i) dist[i] = distance(objects_[i], robot);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return dist[a] < dist[b]; });
   order.insert(order.begin(), 0);
   return order;
@@ -148,7 +149,7 @@ Observation Env::observe() const {
   o.actions_taken = step_index_;
   o.max_actions = max_actions_;
   o.base_nominal_x_m = s.base.x_nominal_m;
-  o.robot_reference = {s.base.x_nominal_m + s.arm.mount_in_base_m[0], s.arm.mount_in_base_m[1]};
+  o.robot_reference = robotReference();
   o.base_command_min_m = s.env.base_command_min_m;
   o.base_command_max_m = s.env.base_command_max_m;
   const ObjectXY lo = placeCommand(-1, -1), hi = placeCommand(1, 1);

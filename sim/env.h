@@ -88,6 +88,8 @@ struct StepResult {
 class Env {
  public:
   explicit Env(std::shared_ptr<const World> world);
+  Env(const Env&) = delete;  // the query refers to this environment's checker
+  Env& operator=(const Env&) = delete;
 
   // Starts an episode. The seed drives the planners (RRT-Connect) of every step; the same
   // instance, actions and seed give identical results. Throws UserError if the instance does
@@ -115,13 +117,16 @@ class Env {
   int maxActions() const { return max_actions_; }
   bool done() const { return done_; }
   Observation observe() const;
-  // Instance ids in numbering order (target first).
+  // Instance ids in numbering order (target first): nearest to robotReference() first.
   std::vector<int> numbering() const;
+  // The arm's mount with the base at its nominal pose: where "near the robot" is measured from.
+  ObjectXY robotReference() const;
 
  private:
   class Query : public FeasibilityQuery {
    public:
-    explicit Query(const World& world) : checker_(world) {}
+    // Shares the environment's checker: queries run between steps, never during one.
+    explicit Query(FeasibilityChecker& checker) : checker_(checker) {}
     bool canGrasp(const std::vector<ObjectXY>& objects, int id, double base_x_m) override;
     bool canPlace(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
                   double base_x_m) override;
@@ -133,7 +138,7 @@ class Env {
     void resetCount() { queries_ = 0; }
 
    private:
-    FeasibilityChecker checker_;
+    FeasibilityChecker& checker_;
     int queries_ = 0;
   };
 

@@ -46,10 +46,7 @@ FeasibilityChecker::FeasibilityChecker(const World& world)
       line_ik_(world.scene().arm, world.scene().gripper, lineIkOptions()),
       planner_(world, kin_),
       data_(world.makeData()) {
-  const CorridorConfig& c = world.scene().corridor;
-  const int steps =
-      static_cast<int>(std::floor((c.yaw_max_rad - c.yaw_min_rad) / c.yaw_step_rad + 1e-9)) + 1;
-  for (int s = 0; s < steps; ++s) yaws_.push_back(c.yaw_min_rad + s * c.yaw_step_rad);
+  yaws_ = world.scene().corridor.yaws();
   std::stable_sort(yaws_.begin(), yaws_.end(),
                    [](double a, double b) { return std::abs(a) < std::abs(b) - 1e-12; });
   seeds_ = GraspSeedTable::forScene(world.scene(), yaws_);

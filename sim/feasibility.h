@@ -49,7 +49,6 @@ class FeasibilityChecker {
                   std::string* cause) const;
 
   const World& world() const { return world_; }
-  const std::vector<double>& approachYaws() const { return yaws_; }
 
  private:
   struct Approach;  // one yaw's line of joint configurations

@@ -26,7 +26,8 @@ class FeasibilityQuery {
   // Cheap geometric test: inside the workspace and clear of all other objects.
   virtual bool spotIsFree(const std::vector<ObjectXY>& objects, int id,
                           const ObjectXY& spot) const = 0;
-  virtual int queries() const = 0;  // how many grasp/relocate checks were asked this episode
+  // How many canGrasp, canPlace and canRelocate calls this episode (spotIsFree is free).
+  virtual int queries() const = 0;
 };
 
 }  // namespace ortamp

@@ -8,6 +8,8 @@
 
 #include <ceres/ceres.h>
 
+#include "sim/random.h"
+
 namespace ortamp {
 namespace {
 
@@ -99,13 +101,6 @@ class StopWhenGoodEnough final : public ceres::IterationCallback {
   double cost_;
 };
 
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
 uint64_t mix(uint64_t h, double v) {
   uint64_t bits;
   std::memcpy(&bits, &v, sizeof bits);
@@ -169,7 +164,7 @@ IkResult runIk(const ArmKinematics& kin, const IkOptions& opt, Functor functor, 
   for (int attempt = 0; attempt <= opt.max_restarts; ++attempt) {
     if (attempt > 0) {
       for (int i = 0; i < kN; ++i) {
-        const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+        const double u = unitInterval(rng);
         q[i] = lo[i] + u * (hi[i] - lo[i]);
       }
     }

@@ -57,7 +57,6 @@ class PandaIk {
                      const std::array<double, 7>& q_seed) const;
 
   const ArmKinematics& kinematics() const { return kin_; }
-  const IkOptions& options() const { return options_; }
 
  private:
   ArmKinematics kin_;

@@ -9,24 +9,15 @@
 
 #include "sim/errors.h"
 #include "sim/json_io.h"
+#include "sim/random.h"
 
 namespace ortamp {
 namespace {
 
 using nlohmann::json;
 
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-// Uniform in [lo, hi) from the top 53 bits: the same on every platform, unlike
-// std::uniform_real_distribution whose algorithm the standard leaves open.
 double uniform(std::mt19937_64& rng, double lo, double hi) {
-  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  return lo + (hi - lo) * u;
+  return lo + (hi - lo) * unitInterval(rng);
 }
 
 double pointSegmentDistance(double px, double py, double ax, double ay, double bx, double by) {
@@ -46,12 +37,7 @@ bool graspableByCorridor(const SceneConfig& scene, const std::vector<ObjectXY>& 
   const double r = scene.object.radius_m;
   const double w = scene.corridor.half_width_m;
   const double finger_reach = scene.gripper.finger_half_m[2];
-  const auto& cor = scene.corridor;
-  const int steps =
-      static_cast<int>(std::floor((cor.yaw_max_rad - cor.yaw_min_rad) / cor.yaw_step_rad + 1e-9)) +
-      1;
-  for (int s = 0; s < steps; ++s) {
-    const double yaw = cor.yaw_min_rad + s * cor.yaw_step_rad;
+  for (double yaw : scene.corridor.yaws()) {
     const double dx = std::cos(yaw), dy = std::sin(yaw);
     // The strip runs from the object back (towards the robot) to the shelf front.
     const double back = (c.x_m - scene.shelf.front_x_m) / dx;

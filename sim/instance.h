@@ -4,6 +4,8 @@
 // itself, so a seed gives the identical instance with any compiler, standard library or machine.
 #pragma once
 
+#include <cmath>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -19,6 +21,10 @@ struct ObjectXY {
     return a.x_m == b.x_m && a.y_m == b.y_m;
   }
   friend bool operator!=(const ObjectXY& a, const ObjectXY& b) { return !(a == b); }
+  // Distance between two points on the board (m).
+  friend double distance(const ObjectXY& a, const ObjectXY& b) {
+    return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m);
+  }
 };
 
 struct Instance {

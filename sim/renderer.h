@@ -40,9 +40,6 @@ class OffscreenRenderer {
   // Renders the state in d (World::updatePoses is applied first) into a BGR image, top row first.
   cv::Mat render(mjData* d, const CameraSpec& camera);
 
-  int width() const { return width_; }
-  int height() const { return height_; }
-
  private:
   struct Gl;
   const World& world_;

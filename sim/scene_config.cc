@@ -75,6 +75,14 @@ constexpr double kDegToRad = M_PI / 180.0;
 
 }  // namespace
 
+std::vector<double> CorridorConfig::yaws() const {
+  const int steps =
+      static_cast<int>(std::floor((yaw_max_rad - yaw_min_rad) / yaw_step_rad + 1e-9)) + 1;
+  std::vector<double> out;
+  for (int s = 0; s < steps; ++s) out.push_back(yaw_min_rad + s * yaw_step_rad);
+  return out;
+}
+
 SceneConfig loadSceneConfig(const std::string& path) {
   const json root = readJsonFile(path);
   if (!root.is_object()) throw UserError(path + ": the scene configuration must be a JSON object");

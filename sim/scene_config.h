@@ -1,5 +1,7 @@
 // The scene configuration: every size, limit and colour of the robot, the shelf and the objects.
-// Loaded from JSON (scenes/default_scene.json); nothing in code repeats these numbers.
+// Loaded from JSON (scenes/default_scene.json), which must give every key: the values written here
+// only document the shipped file (the arrays of the arm are left empty), and a test keeps them
+// equal.
 //
 // Frames: world x points from the robot into the shelf (depth), y along the shelf, z up.
 // Lengths in metres, angles in radians unless a name says otherwise.
@@ -7,6 +9,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace ortamp {
 
@@ -16,62 +19,66 @@ struct ArmConfig {
   std::array<double, 7> dh_a_m{};
   std::array<double, 7> dh_d_m{};
   std::array<double, 7> dh_alpha_rad{};
-  double flange_d_m = 0.107;
+  double flange_d_m = 0;
   std::array<double, 7> q_min_rad{};
   std::array<double, 7> q_max_rad{};
   std::array<double, 7> q_home_rad{};
   // The arm's base (panda_link0) in the mobile base's frame: a translation only.
   std::array<double, 3> mount_in_base_m{};
-  double link_radius_m = 0.06;  // collision capsule radius of the upper links
+  double link_radius_m = 0;  // collision capsule radius of the upper links
 };
 
 struct GripperConfig {
-  double stroke_m = 0.085;        // full opening, both fingers together (Robotiq 2F-85 class)
-  double flange_to_tcp_m = 0.14;  // along the flange z axis, to the centre between the pads
-  double palm_length_m = 0.09;    // housing from the flange to the finger roots
-  std::array<double, 3> palm_half_m{0.035, 0.07, 0.045};  // x (vertical in a side grasp), y, z
-  std::array<double, 3> finger_half_m{0.012, 0.008, 0.03};
+  double stroke_m = 0;                  // full opening, both fingers together (Robotiq 2F-85 class)
+  double flange_to_tcp_m = 0;           // along the flange z axis, to the centre between the pads
+  double palm_length_m = 0;             // housing from the flange to the finger roots
+  std::array<double, 3> palm_half_m{};  // x (vertical in a side grasp), y, z
+  std::array<double, 3> finger_half_m{};
 };
 
 struct BaseConfig {
-  std::array<double, 3> size_m{0.99, 0.67, 0.39};  // Husky-sized chassis (length, width, height)
-  double wheel_radius_m = 0.165;
-  double x_min_m = -0.3;  // rail limits of the base centre (slide joint base_x)
-  double x_max_m = 0.28;
-  double x_nominal_m = 0.05;      // where the base stands at reset and for the baseline
-  double shelf_gap_min_m = 0.02;  // the chassis front never comes closer to the shelf than this
+  std::array<double, 3> size_m{};  // Husky-sized chassis (length, width, height)
+  double wheel_radius_m = 0;
+  double x_min_m = 0;  // rail limits of the base centre (slide joint base_x)
+  double x_max_m = 0;
+  double x_nominal_m = 0;      // where the base stands at reset and for the baseline
+  double shelf_gap_min_m = 0;  // the chassis front never comes closer to the shelf than this
 };
 
 struct ShelfConfig {
-  double front_x_m = 0.8;           // the front edge of the board (start of the workspace)
-  double workspace_width_m = 0.80;  // along y, centred on y = 0
-  double workspace_depth_m = 0.40;  // along x, from front_x_m
-  double board_top_z_m = 0.45;
-  double board_thickness_m = 0.03;
-  double clear_height_m = 0.30;  // free height between the board and the upper board
-  double wall_thickness_m = 0.02;
+  double front_x_m = 0;          // the front edge of the board (start of the workspace)
+  double workspace_width_m = 0;  // along y, centred on y = 0
+  double workspace_depth_m = 0;  // along x, from front_x_m
+  double board_top_z_m = 0;
+  double board_thickness_m = 0;
+  double clear_height_m = 0;  // free height between the board and the upper board
+  double wall_thickness_m = 0;
 };
 
 struct ObjectConfig {
-  double radius_m = 0.035;
-  double height_m = 0.12;
-  double clearance_m = 0.01;     // minimum free gap between two objects, and object to wall
-  double grasp_height_m = 0.06;  // above the board, where the pads close
-  std::array<float, 4> target_rgba{0.85f, 0.12f, 0.1f, 1.f};
-  std::array<float, 4> obstacle_rgba{0.15f, 0.35f, 0.85f, 1.f};
+  double radius_m = 0;
+  double height_m = 0;
+  double clearance_m = 0;     // minimum free gap between two objects, and object to wall
+  double grasp_height_m = 0;  // above the board, where the pads close
+  std::array<float, 4> target_rgba{};
+  std::array<float, 4> obstacle_rgba{};
 };
 
 // Approach corridors of the gripper used to decide whether an object is graspable geometrically.
 struct CorridorConfig {
-  double yaw_min_rad = -0.5235987755982988;  // -30 deg
-  double yaw_max_rad = 0.5235987755982988;   // +30 deg
-  double yaw_step_rad = 0.2617993877991494;  // 15 deg
-  double half_width_m = 0.06;                // half the swept width of the open gripper
+  double yaw_min_rad = 0;   // the file gives yaw_min_deg
+  double yaw_max_rad = 0;   // yaw_max_deg
+  double yaw_step_rad = 0;  // yaw_step_deg
+  double half_width_m = 0;  // half the swept width of the open gripper
+
+  // The approach yaws, yaw_min_rad up to yaw_max_rad in yaw_step_rad steps: the ones the corridor
+  // test and the grasp checks both try.
+  std::vector<double> yaws() const;
 };
 
 struct RenderConfig {
-  int offscreen_width_px = 1920;  // the model's offscreen buffer: the largest image we can render
-  int offscreen_height_px = 1440;
+  int offscreen_width_px = 0;  // the model's offscreen buffer: the largest image we can render
+  int offscreen_height_px = 0;
 };
 
 // How the environment maps actions, checks motions and rewards. Section "env" of the scene file.
@@ -79,25 +86,25 @@ struct EnvConfig {
   // a_c1 in [-1, 1] maps linearly onto [base_command_min_m, base_command_max_m]. The range runs
   // past the rail's end at the shelf, so driving into the shelf is a choice an agent can make
   // (and a failure of type (i) or (iii)).
-  double base_command_min_m = -0.3;
-  double base_command_max_m = 0.35;
+  double base_command_min_m = 0;
+  double base_command_max_m = 0;
   // Pre-grasp: the gripper's finger tips stand this far in front of the shelf front.
-  double pregrasp_clearance_m = 0.03;
-  double line_step_m = 0.01;         // spacing of the IK + collision checks along approach lines
-  double max_joint_step_rad = 0.2;   // a larger jump between two line samples is an IK branch jump
-  double waypoint_spacing_m = 0.01;  // max travel of any gripper point between trajectory waypoints
-  double collision_tolerance_m = 5e-4;  // penetration below this is a resting contact
-  int planner_max_checks = 1000;        // RRT-Connect budget in collision checks (deterministic)
-  double planner_time_limit_s = 0.5;    // safety net; hitting it is reported in the cause
+  double pregrasp_clearance_m = 0;
+  double line_step_m = 0;            // spacing of the IK + collision checks along approach lines
+  double max_joint_step_rad = 0;     // a larger jump between two line samples is an IK branch jump
+  double waypoint_spacing_m = 0;     // max travel of any gripper point between trajectory waypoints
+  double collision_tolerance_m = 0;  // penetration below this is a resting contact
+  int planner_max_checks = 0;        // RRT-Connect budget in collision checks (deterministic)
+  double planner_time_limit_s = 0;   // safety net; hitting it is reported in the cause
   // Rewards (paper, Sec. 3.2.3): positive for the target, negative per rearranging action, larger
   // penalties for earlier failures, a penalty when the action count reaches M_a.
-  double reward_success = 10.0;
-  double reward_relocation = -1.0;
-  double reward_fail_i = -4.0;
-  double reward_fail_ii = -3.0;
-  double reward_fail_iii = -2.5;
-  double reward_fail_iv = -2.0;
-  double reward_truncation = -5.0;
+  double reward_success = 0;
+  double reward_relocation = 0;
+  double reward_fail_i = 0;
+  double reward_fail_ii = 0;
+  double reward_fail_iii = 0;
+  double reward_fail_iv = 0;
+  double reward_truncation = 0;
   int max_actions = 0;  // M_a; 0 means N, the paper's choice
 };
 

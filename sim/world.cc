@@ -206,7 +206,6 @@ CollisionReport World::collide(mjData* d, double tolerance_m) const {
     const mjContact& c = d->contact[i];
     if (c.dist >= -tolerance_m) continue;
     if (r.penetrating_contacts++ == 0) r.first_pair = pairName(c.geom1, c.geom2);
-    r.deepest_m = std::min(r.deepest_m, static_cast<double>(c.dist));
   }
   return r;
 }

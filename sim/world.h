@@ -27,7 +27,6 @@ using ArmQ = std::array<double, 7>;
 
 struct CollisionReport {
   int penetrating_contacts = 0;  // contacts deeper than the tolerance between pairs that matter
-  double deepest_m = 0;          // most negative distance seen (0 when none)
   std::string first_pair;        // "geomA|geomB" of the first penetrating contact, for causes
   bool inCollision() const { return penetrating_contacts > 0; }
 };
@@ -60,8 +59,10 @@ class World {
 
   // One collision pass: poses, then MuJoCo's collision detection, then contacts counted only if
   // deeper than `tolerance_m` (resting contacts sit at distance ~0). Throws UserError if
-  // MuJoCo's contact buffer overflowed, since the verdict would then be unreliable.
-  CollisionReport collide(mjData* d, double tolerance_m = 5e-4) const;
+  // MuJoCo's contact buffer overflowed, since the verdict would then be unreliable. Without a
+  // tolerance, the scene's env.collision_tolerance_m.
+  CollisionReport collide(mjData* d, double tolerance_m) const;
+  CollisionReport collide(mjData* d) const { return collide(d, scene_.env.collision_tolerance_m); }
 
   // The same verdict as collide() (a test checks it on thousands of configurations), faster:
   // kinematics, then MuJoCo's narrow-phase functions on a fixed list of the geom pairs that
@@ -73,8 +74,6 @@ class World {
 
   int geomId(const std::string& name) const;  // throws if missing
   int bodyId(const std::string& name) const;
-  int baseQposAdr() const { return base_qpos_; }
-  const std::array<int, 7>& armQposAdr() const { return arm_qpos_; }
 
  private:
   SceneConfig scene_;

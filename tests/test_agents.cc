@@ -72,8 +72,10 @@ TEST_P(AgentConformance, NameMatchesTheRegistryAndLearnedApiIsHonest) {
   std::unique_ptr<Agent> agent = AgentRegistry::instance().make(GetParam());
   EXPECT_EQ(agent->name(), GetParam());
   if (!agent->learned()) {
-    EXPECT_THROW(agent->save("/tmp/x"), UserError);
-    EXPECT_THROW(agent->load("/tmp/x"), UserError);
+    const std::string path = testing_support::tempDir("agent_" + GetParam()) + "/model";
+    EXPECT_THROW(agent->save(path), UserError);
+    EXPECT_THROW(agent->load(path), UserError);
+    EXPECT_NE(::access(path.c_str(), F_OK), 0) << "a failed save wrote " << path;
   }
   EXPECT_THROW(agent->setParam("no_such_parameter", 1), UserError);
   for (const AgentParam& p : agent->params()) EXPECT_FALSE(p.doc.empty()) << p.name;
@@ -100,18 +102,49 @@ TEST_P(AgentConformance, ResetIsHonouredAndNoStateLeaksBetweenEpisodes) {
   EXPECT_EQ(play(env, *used, set_->instances[2], 7), clean);
 }
 
+// Beyond the contract: what the seed and the search are for.
+class KeptSetN5 : public ::testing::Test {
+ protected:
+  KeptSetN5()
+      : scene_(testing_support::defaultScene()),
+        env_(std::make_shared<const World>(scene_, 5)),
+        set_(readInstanceSetFile(scene_,
+                                 std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json")) {}
+  // Relocations of a successful episode (the actions before the final grasp), or -1.
+  int relocations(const std::string& agent_name, int index, uint64_t seed) {
+    std::unique_ptr<Agent> agent = AgentRegistry::instance().make(agent_name);
+    const Trace t = play(env_, *agent, set_.instances[index], seed);
+    return t.success ? static_cast<int>(t.actions.size()) - 1 : -1;
+  }
+  SceneConfig scene_;
+  Env env_;
+  InstanceSet set_;
+};
+
+TEST_F(KeptSetN5, TheRandomAgentsSeedChangesItsActions) {
+  std::unique_ptr<Agent> agent = AgentRegistry::instance().make("random");
+  const Trace a = play(env_, *agent, set_.instances[0], 1);
+  const Trace b = play(env_, *agent, set_.instances[0], 2);
+  EXPECT_NE(a.actions, b.actions);
+}
+
+TEST_F(KeptSetN5, TheOracleNeedsNoMoreRelocationsThanTheBaseline) {
+  // Instance 5: vfh_plus relocates two obstacles, the oracle's search finds a plan with one.
+  const int vfh = relocations("vfh_plus", 5, 0), oracle = relocations("oracle", 5, 0);
+  EXPECT_EQ(vfh, 2);
+  EXPECT_EQ(oracle, 1);
+  // Instance 3 is out of reach for both within M_a.
+  EXPECT_EQ(relocations("oracle", 3, 0), -1);
+}
+
 INSTANTIATE_TEST_SUITE_P(Registry, AgentConformance, ::testing::ValuesIn(registeredNames()),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 TEST(AgentRegistry, ListsTheBaselinesAndRejectsUnknownNames) {
   for (const char* name : {"vfh_plus", "random", "oracle", "nearest_first"})
     EXPECT_TRUE(AgentRegistry::instance().contains(name)) << name;
-  try {
-    AgentRegistry::instance().make("alphago");
-    ADD_FAILURE();
-  } catch (const UserError& e) {
-    EXPECT_NE(std::string(e.what()).find("vfh_plus"), std::string::npos) << "names the known ones";
-  }
+  // The error names the known agents.
+  testing_support::expectUserError([] { AgentRegistry::instance().make("alphago"); }, "vfh_plus");
 }
 
 TEST(VfhHistogram, ObstacleInFrontBlocksSectorZeroWithTheRightHalfAngle) {

@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "bench/bench_runner.h"
 #include "sim/errors.h"
+#include "sim/json_io.h"
 #include "tests/test_support.h"
 
 namespace ortamp {
@@ -47,9 +49,26 @@ TEST(Bench, JobsDoNotChangeTheResults) {
   const auto two = runBench(smallBench(dir + "/two", 2));
   ASSERT_EQ(one.size(), 6u);
   EXPECT_EQ(withoutTimes(one), withoutTimes(two));
-  for (const char* f : {"episodes.csv", "summary.json", "table1.md", "table2.md", "ompl_n05.log"})
+  for (const char* f : {"table1.md", "table2.md", "ompl_n05.log"})
     EXPECT_FALSE(readFile(dir + "/one/" + f).empty()) << f;
   EXPECT_NE(readFile(dir + "/one/table1.md").find("Success rate (%)"), std::string::npos);
+  // One CSV row per episode under a header; the summary counts 3 episodes per agent at N = 5,
+  // with the successes the records show; every episode has its own seed.
+  const std::string csv = readFile(dir + "/one/episodes.csv");
+  EXPECT_EQ(testing_support::lineCount(csv), 7) << csv;
+  EXPECT_EQ(csv.rfind("agent,N,index,", 0), 0u) << csv;
+  const nlohmann::json summary = readJsonFile(dir + "/one/summary.json");
+  std::set<uint64_t> seeds;
+  for (const char* agent : {"random", "nearest_first"}) {
+    const nlohmann::json& cell = summary.at("agents").at(agent).at("5");
+    EXPECT_EQ(cell.at("episodes").get<int>(), 3) << agent;
+    int successes = 0;
+    for (const EpisodeRecord& r : one)
+      if (r.agent == agent) successes += r.success;
+    EXPECT_EQ(cell.at("successes").get<int>(), successes) << agent;
+  }
+  for (const EpisodeRecord& r : one) seeds.insert(r.episode_seed);
+  EXPECT_EQ(seeds.size(), 3u) << "one seed per instance, shared by the agents";
 }
 
 TEST(Bench, ResumeSkipsFinishedEpisodesAndSurvivesACutOffLine) {
@@ -74,9 +93,7 @@ TEST(Bench, ResumeSkipsFinishedEpisodesAndSurvivesACutOffLine) {
   const std::string after = readFile(dir + "/b/episodes.jsonl");
   EXPECT_NE(after.find(l1), std::string::npos);
   EXPECT_NE(after.find(l2), std::string::npos);
-  int lines = 0;
-  for (char c : after) lines += c == '\n';
-  EXPECT_EQ(lines, 6);
+  EXPECT_EQ(testing_support::lineCount(after), 6);
 }
 
 TEST(Bench, OmplBenchmarkStatisticsReadsTheLog) {

@@ -4,23 +4,21 @@
 #include <mujoco/mujoco.h>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <vector>
 
+#include "sim/env.h"
 #include "sim/instance.h"
+#include "sim/json_io.h"
 #include "tests/test_support.h"
 
 namespace ortamp {
 namespace {
 
+using testing_support::lineCount;
 using testing_support::runCommand;
 
 const std::string kCli = ORTAMP_CLI;
-
-int lineCount(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
 
 TEST(Cli, HelpListsTheSubcommands) {
   const auto r = runCommand(kCli + " --help");
@@ -67,8 +65,9 @@ TEST(Cli, RenderWritesAPngOfTheRequestedSize) {
       runCommand(kCli + " render --objects 10 --seed 3 --width 200 --height 150 --view top --out " +
                  dir + "/s.png");
   ASSERT_EQ(r.status, 0) << r.output;
-  const auto id = runCommand("file " + dir + "/s.png");
-  EXPECT_NE(id.output.find("200 x 150"), std::string::npos) << id.output;
+  const cv::Mat png = cv::imread(dir + "/s.png");
+  EXPECT_EQ(png.cols, 200);
+  EXPECT_EQ(png.rows, 150);
 }
 
 TEST(Cli, PlayReplaysTheHandWrittenEpisodeAndWritesTheTrajectory) {
@@ -93,11 +92,23 @@ TEST(Cli, PlayReplaysTheHandWrittenEpisodeAndWritesTheTrajectory) {
   EXPECT_FALSE(lines[0]["terminated"].get<bool>());
   EXPECT_EQ(lines[0]["objects"][0]["id"], 0);
   EXPECT_TRUE(lines[1]["terminated"].get<bool>());
-  EXPECT_GT(lines[1]["reward"].get<double>(), 0);
-  // The obstacle moved; the target did not.
-  EXPECT_NE(lines[0]["objects"][1]["y"].get<double>(), 0.05);
+  const SceneConfig scene = testing_support::defaultScene();
+  EXPECT_EQ(lines[0]["reward"].get<double>(), scene.env.reward_relocation);
+  EXPECT_EQ(lines[1]["reward"].get<double>(), scene.env.reward_success);
+  // The obstacle (id 1) now stands where place [0.5, 0.8] maps to; the target did not move.
+  const Env env(std::make_shared<const World>(scene, 2));
+  const ObjectXY spot = env.placeCommand(0.5, 0.8);
+  bool seen = false;
+  for (const auto& obj : lines[0]["objects"]) {
+    if (obj["id"] != 1) continue;
+    seen = true;
+    EXPECT_EQ(obj["x"].get<double>(), spot.x_m);
+    EXPECT_EQ(obj["y"].get<double>(), spot.y_m);
+  }
+  EXPECT_TRUE(seen);
   EXPECT_EQ(lines[1]["objects"][0]["x"].get<double>(), 1.0);
-  const nlohmann::json t = nlohmann::json::parse(runCommand("cat " + dir + "/t.json").output);
+  EXPECT_EQ(lines[1]["objects"][0]["y"].get<double>(), 0.05);
+  const nlohmann::json t = readJsonFile(dir + "/t.json");
   ASSERT_TRUE(t["segments"].is_array());
   EXPECT_GE(t["segments"].size(), 12u);
   for (const auto& seg : t["segments"]) {
@@ -111,7 +122,7 @@ TEST(Cli, PlayRejectsBadActionsWithOneLine) {
   const std::string dir = testing_support::tempDir("cli_play_bad");
   const std::string inst = std::string(ORTAMP_SOURCE_DIR) + "/tests/data/one_blocker_instance.json";
   const auto write = [&](const std::string& name, const std::string& text) {
-    runCommand("printf '%s' '" + text + "' > " + dir + "/" + name);
+    writeFileAtomically(dir + "/" + name, text);
     return dir + "/" + name;
   };
   const std::pair<std::string, std::string> cases[] = {

@@ -82,16 +82,17 @@ TEST_F(EnvTest, EachFailureTypeHasAScriptedCaseAndChangesNothing) {
   // (i) driving into the shelf: the command range ends past the rail.
   expectFailure(env_, relocate(1, 1.0, 0.0, 0.5, 0.8), Failure::kBaseForGrasp, "chassis");
   // (ii) the target is blocked by the obstacle in front of it.
-  expectFailure(env_, graspTarget(0.0), Failure::kGrasp, "");
+  expectFailure(env_, graspTarget(0.0), Failure::kGrasp, "in collision object_1");
   // (iii) grasp fine, then the base is told to drive into the shelf for relocating.
   expectFailure(env_, relocate(1, 0.0, 1.0, 0.5, 0.8), Failure::kBaseForPlace, "chassis");
-  // (iv) the relocation spot is on top of the target.
-  const SceneConfig& s = scene_;
-  const double m = s.object.radius_m + s.object.clearance_m;
-  const double ux =
-      2 * (1.0 - (s.workspaceXMin() + m)) / (s.workspaceXMax() - s.workspaceXMin() - 2 * m) - 1;
-  const double uy =
-      2 * (0.05 - (s.workspaceYMin() + m)) / (s.workspaceYMax() - s.workspaceYMin() - 2 * m) - 1;
+  // (iv) the relocation spot is on top of the target (at (1.0, 0.05)): invert the place mapping
+  // with the ranges the observation reports.
+  const Observation o = env_.reset(oneBlocker(), 0);
+  const double ux = 2 * (1.0 - o.place_x_min_m) / (o.place_x_max_m - o.place_x_min_m) - 1;
+  const double uy = 2 * (0.05 - o.place_y_min_m) / (o.place_y_max_m - o.place_y_min_m) - 1;
+  const ObjectXY spot = env_.placeCommand(ux, uy);
+  EXPECT_NEAR(spot.x_m, 1.0, 1e-12);
+  EXPECT_NEAR(spot.y_m, 0.05, 1e-12);
   expectFailure(env_, relocate(1, 0.0, 0.0, ux, uy), Failure::kPlace, "overlaps object 0");
 }
 
@@ -117,12 +118,7 @@ TEST_F(EnvTest, BadActionsAreUserErrorsAndLeaveTheStateUnchanged) {
   EXPECT_THROW(env_.step(graspTarget(0.0)), UserError) << "before reset";
   env_.reset(oneBlocker(), 0);
   const auto bad = [&](const Action& a, const std::string& needle) {
-    try {
-      env_.step(a);
-      ADD_FAILURE() << "no error for " << needle;
-    } catch (const UserError& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    testing_support::expectUserError([&] { env_.step(a); }, needle);
     EXPECT_EQ(env_.observe().actions_taken, 0);
     EXPECT_EQ(env_.objects()[1].x_m, 0.9);
   };

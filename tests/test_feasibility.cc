@@ -32,7 +32,7 @@ TEST(Feasibility, LoneObjectsAcrossTheBoardAreGraspableFromTheNominalBase) {
         EXPECT_EQ(v.segments[3].held, 0) << "the way home carries the object";
       }
     }
-  EXPECT_GE(ok, total * 9 / 10) << failures;
+  EXPECT_EQ(ok, total) << failures;  // all 49, from the nominal base
 }
 
 TEST(Feasibility, FarBackOrBlockedObjectsAreNot) {
@@ -42,10 +42,11 @@ TEST(Feasibility, FarBackOrBlockedObjectsAreNot) {
   // From the rail's far end the back of the board is out of reach.
   Verdict v = check.grasp({{1.15, 0.0}, {0.85, 0.3}}, 0, scene.base.x_min_m, 1);
   EXPECT_FALSE(v.ok);
-  EXPECT_FALSE(v.cause.empty());
+  EXPECT_NE(v.cause.find("no IK for the grasp"), std::string::npos) << v.cause;
   // An obstacle right in front blocks every approach yaw.
   v = check.grasp({{1.0, 0.0}, {0.9, 0.0}}, 0, scene.base.x_nominal_m, 1);
   EXPECT_FALSE(v.ok);
+  EXPECT_NE(v.cause.find("object_1"), std::string::npos) << v.cause;
   // ... and is graspable itself.
   v = check.grasp({{1.0, 0.0}, {0.9, 0.0}}, 1, scene.base.x_nominal_m, 1);
   EXPECT_TRUE(v.ok) << v.cause;
@@ -64,8 +65,16 @@ TEST(Feasibility, BaseMovesStayOnTheRailAndClearOfTheShelf) {
       const Verdict v = check.baseMove(inst.objects, held, scene.base.x_min_m, scene.base.x_max_m);
       ASSERT_TRUE(v.ok) << "seed " << seed << ": " << v.cause;
       ASSERT_EQ(v.segments.size(), 1u);
-      EXPECT_GE(v.segments[0].waypoints.size(),
-                static_cast<size_t>((scene.base.x_max_m - scene.base.x_min_m) / 0.01));
+      if (seed > 0) continue;  // the waypoints do not depend on the board
+      const std::vector<Waypoint>& w = v.segments[0].waypoints;
+      EXPECT_DOUBLE_EQ(w.front()[0], scene.base.x_min_m);
+      EXPECT_DOUBLE_EQ(w.back()[0], scene.base.x_max_m);
+      for (size_t k = 0; k < w.size(); ++k) {
+        if (k > 0) {
+          EXPECT_LE(w[k][0] - w[k - 1][0], scene.env.waypoint_spacing_m + 1e-12);
+        }
+        for (int i = 0; i < 7; ++i) EXPECT_EQ(w[k][i + 1], scene.arm.q_home_rad[i]);
+      }
     }
   }
   const Instance inst = generateInstance(scene, 15, 5);

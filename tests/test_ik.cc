@@ -39,15 +39,6 @@ GripperConfig gripper() {
   return g;
 }
 
-Joints randomInLimits(std::mt19937_64& rng, const ArmConfig& arm) {
-  Joints q;
-  for (int i = 0; i < 7; ++i) {
-    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-    q[i] = arm.q_min_rad[i] + u * (arm.q_max_rad[i] - arm.q_min_rad[i]);
-  }
-  return q;
-}
-
 // Unweighted side-grasp errors recomputed from the FK, independently of the solver.
 void graspErrors(const ArmKinematics& kin, const GraspPose& t, double base_x, const Joints& q,
                  double* pos, double* ang) {
@@ -109,8 +100,8 @@ TEST(PandaIk, FullPoseFromRandomSeeds) {
   int solved = 0;
   const int n = 1000;
   for (int k = 0; k < n; ++k) {
-    const Joints q_true = randomInLimits(rng, arm);
-    const Joints q_seed = randomInLimits(rng, arm);
+    const Joints q_true = testing_support::randomArmQ(rng, arm);
+    const Joints q_seed = testing_support::randomArmQ(rng, arm);
     const Eigen::Isometry3d target = ik.kinematics().tcpPose(base_x, q_true);
     const IkResult r = ik.solvePose(target, base_x, q_seed);
     if (!r.success) continue;
@@ -124,11 +115,6 @@ TEST(PandaIk, FullPoseFromRandomSeeds) {
   EXPECT_GE(solved, 990);
 }
 
-// At z = 0.72 the TCP is at the height of the Panda's shoulder (link0 at 0.39 + 0.333), and a
-// horizontal approach pointing radially away from link0 there is out of reach within the joint
-// limits (joint 4 runs into its -3.07 stop). A brute-force search (60 M random in-limit
-// configurations, each near match refined by this IK) finds 143 of the 180 interior targets
-// feasible (79 %), so the bound below is set against that ceiling, not against 100 %.
 // Side grasps where the objects stand: the scene's board and grasp height, the base at its
 // nominal pose, every approach yaw, seeded from the home pose as the environment does.
 TEST(PandaIk, SideGraspsOnTheShelfBoard) {
@@ -159,8 +145,9 @@ TEST(PandaIk, SideGraspsOnTheShelfBoard) {
     }
   }
   std::printf("side grasps on the board: %d / %d solved\n", solved, total);
-  // The misses are the ±30° approaches to the far back corners, beyond the arm's reach.
-  EXPECT_GE(solved, 0.85 * total);
+  // Measured: 437 / 455 with eight restarts. The misses are ±30° approaches to the far back
+  // corners, beyond the arm's reach from the nominal base.
+  EXPECT_GE(solved, 430);
 }
 
 TEST(PandaIk, Deterministic) {
@@ -170,18 +157,26 @@ TEST(PandaIk, Deterministic) {
   const GraspPose t{Eigen::Vector3d(1.05, -0.15, 0.72), 0.2};
   const Joints seed{2.5, 1.5, -2.5, -0.2, 2.5, 0.1, -2.5};
   const IkResult a = ik.solve(t, 0.2, seed);
+  ASSERT_TRUE(a.success);
+  EXPECT_GT(a.restarts_used, 0);
+  // The same solver on two threads at once (it is shared, const), then again on this one.
+  IkResult c1, c2;
+  std::thread t1([&] { c1 = ik.solve(t, 0.2, seed); });
+  std::thread t2([&] { c2 = ik.solve(t, 0.2, seed); });
+  t1.join();
+  t2.join();
   const IkResult b = ik.solve(t, 0.2, seed);
-  IkResult c;
-  std::thread th([&] { c = ik.solve(t, 0.2, seed); });
-  th.join();
-  EXPECT_EQ(std::memcmp(a.q_rad.data(), b.q_rad.data(), sizeof(a.q_rad)), 0);
-  EXPECT_EQ(std::memcmp(a.q_rad.data(), c.q_rad.data(), sizeof(a.q_rad)), 0);
-  EXPECT_EQ(a.restarts_used, b.restarts_used);
-  EXPECT_EQ(a.success, c.success);
+  for (const IkResult& r : std::array<IkResult, 3>{b, c1, c2}) {
+    EXPECT_EQ(std::memcmp(a.q_rad.data(), r.q_rad.data(), sizeof(a.q_rad)), 0);
+    EXPECT_EQ(std::memcmp(&a.position_error_m, &r.position_error_m, sizeof(double)), 0);
+    EXPECT_EQ(a.restarts_used, r.restarts_used);
+    EXPECT_EQ(a.success, r.success);
+  }
 
   const Eigen::Isometry3d P = ik.kinematics().tcpPose(0.2, arm.q_home_rad);
   const IkResult d = ik.solvePose(P, 0.2, seed);
   const IkResult e = ik.solvePose(P, 0.2, seed);
+  ASSERT_TRUE(d.success);
   EXPECT_EQ(std::memcmp(d.q_rad.data(), e.q_rad.data(), sizeof(d.q_rad)), 0);
 }
 
@@ -219,7 +214,7 @@ TEST(PandaIk, WarmStartNeedsNoRestart) {
     }
   }
   std::printf("warm starts checked: %d\n", checked);
-  EXPECT_GE(checked, 60);
+  EXPECT_GE(checked, 140);  // measured: 150 (50 of the 105 targets, three steps each)
 }
 
 }  // namespace

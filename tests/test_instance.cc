@@ -88,7 +88,8 @@ TEST(Instance, TargetIsBlockedByDefaultAndFreeWhenAllowed) {
   int graspable = 0;
   for (uint64_t seed = 0; seed < 100; ++seed)
     graspable += graspableByCorridor(scene, generateInstance(scene, 5, seed, any).objects, 0);
-  EXPECT_GT(graspable, 30) << "most sparse uniform instances leave the target free";
+  // Seeded, so exact: 67 of 100 sparse uniform instances leave the target free.
+  EXPECT_EQ(graspable, 67);
 }
 
 TEST(Instance, CorridorTestAgainstHandPlacedCases) {
@@ -126,12 +127,7 @@ TEST(Instance, JsonRoundTripIsExact) {
 TEST(Instance, BadInputIsAOneLineUserError) {
   const SceneConfig scene = defaultScene();
   const auto expectError = [&](const std::string& json, const std::string& needle) {
-    try {
-      instanceFromJsonText(scene, json, "case");
-      ADD_FAILURE() << "no error for " << needle;
-    } catch (const UserError& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    testing_support::expectUserError([&] { instanceFromJsonText(scene, json, "case"); }, needle);
   };
   expectError("{\"objects\": [", "malformed JSON");
   expectError("{}", "missing array 'objects'");
@@ -143,19 +139,16 @@ TEST(Instance, BadInputIsAOneLineUserError) {
               "overlaps object 0");
   expectError("{\"num_objects\": 3, \"objects\": [{\"x\": 1.0, \"y\": 0}]}",
               "'num_objects' says 3");
-  EXPECT_THROW(readInstanceFile(scene, "/nonexistent/instance.json"), UserError);
-  EXPECT_THROW(generateInstance(scene, 0, 1), UserError);
-  try {
-    generateInstance(scene, 200, 1);
-    ADD_FAILURE() << "200 objects fit?";
-  } catch (const UserError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot fit"), std::string::npos) << e.what();
-  }
-  // A count that fits by area but not with a blocked target within the attempt budget ends.
+  using testing_support::expectUserError;
+  expectUserError([&] { readInstanceFile(scene, "/nonexistent/instance.json"); },
+                  "/nonexistent/instance.json: cannot open file");
+  expectUserError([&] { generateInstance(scene, 0, 1); }, "must be at least 1, got 0");
+  expectUserError([&] { generateInstance(scene, 200, 1); }, "cannot fit");
+  // A count that passes the area test (31 at most) but jams within the attempt budget ends.
   GeneratorOptions few;
   few.max_attempts = 1;
   few.max_tries_per_object = 1;
-  EXPECT_THROW(generateInstance(scene, 40, 5, few), UserError);
+  expectUserError([&] { generateInstance(scene, 30, 5, few); }, "within 1 attempts");
 }
 
 }  // namespace

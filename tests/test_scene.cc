@@ -7,6 +7,7 @@
 #include "sim/errors.h"
 #include "sim/ik.h"
 #include "sim/instance.h"
+#include "sim/json_io.h"
 #include "sim/scene_builder.h"
 #include "sim/world.h"
 #include "tests/test_support.h"
@@ -55,13 +56,9 @@ TEST(Scene, ForwardKinematicsMatchesModifiedDhAtRandomConfigurations) {
   std::mt19937_64 rng(7);
   double worst_pos = 0, worst_rot = 0;
   for (int trial = 0; trial < 500; ++trial) {
-    ArmQ q;
-    for (int i = 0; i < 7; ++i) {
-      const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-      q[i] = scene.arm.q_min_rad[i] + u * (scene.arm.q_max_rad[i] - scene.arm.q_min_rad[i]);
-    }
-    const double base_x = scene.base.x_min_m + (scene.base.x_max_m - scene.base.x_min_m) *
-                                                   static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    const ArmQ q = testing_support::randomArmQ(rng, scene.arm);
+    const double base_x =
+        scene.base.x_min_m + (scene.base.x_max_m - scene.base.x_min_m) * unitInterval(rng);
     world.setBase(d.get(), base_x);
     world.setArm(d.get(), q);
     mj_kinematics(world.model(), d.get());
@@ -84,10 +81,10 @@ TEST(Scene, ForwardKinematicsMatchesModifiedDhAtRandomConfigurations) {
     worst_pos = std::max(worst_pos, (mj_hand.translation() - hand.translation()).norm());
     worst_rot = std::max(worst_rot, rotationAngle(mj_hand.linear(), hand.linear()));
   }
-  EXPECT_LT(worst_pos, 1e-3) << "worst position error (m)";
-  EXPECT_LT(worst_rot, 1e-3) << "worst orientation error (rad)";
-  // In fact they agree to rounding; a slip in the chain shows as centimetres.
-  EXPECT_LT(worst_pos, 1e-9);
+  // They agree to rounding (measured: 1e-9 rad, from the 9-digit quaternions in the MJCF); a
+  // slip in the chain shows as centimetres or degrees.
+  EXPECT_LT(worst_pos, 1e-9) << "worst position error (m)";
+  EXPECT_LT(worst_rot, 1e-8) << "worst orientation error (rad)";
 }
 
 TEST(Scene, FlangeAtZeroConfigurationIsWhereFrankaDocumentsIt) {
@@ -187,16 +184,8 @@ TEST(Scene, ConfigErrorsNameTheProblem) {
   const std::string dir = testing_support::tempDir("scene_config");
   const auto expectError = [&](const std::string& text, const std::string& needle) {
     const std::string path = dir + "/scene.json";
-    FILE* f = std::fopen(path.c_str(), "w");
-    std::fputs(text.c_str(), f);
-    std::fclose(f);
-    try {
-      loadSceneConfig(path);
-      ADD_FAILURE() << "no error for " << needle;
-    } catch (const UserError& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line";
-    }
+    writeFileAtomically(path, text);
+    testing_support::expectUserError([&] { loadSceneConfig(path); }, needle);
   };
   expectError("{", "malformed JSON");
   expectError("{}", "missing section 'arm'");
@@ -236,15 +225,14 @@ TEST(Scene, FastCollisionVerdictAgreesWithMuJoCosFullPass) {
   MjDataPtr d = world.makeData();
   const PandaIk ik(scene.arm, scene.gripper);
   std::mt19937_64 rng(11);
-  const auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const auto u = [&] { return unitInterval(rng); };
   int queries = 0, colliding = 0, disagreements = 0;
   for (int trial = 0; trial < 2400; ++trial) {
     if (trial % 20 == 0) world.setObjects(d.get(), generateInstance(scene, 15, rng()).objects);
     const double base_x = scene.base.x_min_m + u() * (scene.base.x_max_m - scene.base.x_min_m);
     ArmQ q;
     if (trial % 2 == 0) {
-      for (int i = 0; i < 7; ++i)
-        q[i] = scene.arm.q_min_rad[i] + u() * (scene.arm.q_max_rad[i] - scene.arm.q_min_rad[i]);
+      q = testing_support::randomArmQ(rng, scene.arm);
     } else {
       // A side grasp somewhere on the board: close to objects, walls and boards.
       const GraspPose g{{scene.workspaceXMin() + u() * scene.shelf.workspace_depth_m,

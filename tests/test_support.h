@@ -1,12 +1,17 @@
 // Shared helpers for the test suites.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
+#include <random>
 #include <string>
 
+#include "sim/errors.h"
+#include "sim/random.h"
 #include "sim/scene_config.h"
 
 namespace ortamp::testing_support {
@@ -16,6 +21,33 @@ void ExpectMujocoMessages(int n);
 
 inline SceneConfig defaultScene() {
   return loadSceneConfig(std::string(ORTAMP_SOURCE_DIR) + "/scenes/default_scene.json");
+}
+
+// f() must throw a UserError whose message is one line and contains `needle`.
+template <typename F>
+void expectUserError(F&& f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no error for " << needle;
+  } catch (const UserError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(needle), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << "not one line: " << what;
+  }
+}
+
+// A joint configuration drawn uniformly inside the arm's limits.
+inline std::array<double, 7> randomArmQ(std::mt19937_64& rng, const ArmConfig& arm) {
+  std::array<double, 7> q;
+  for (int i = 0; i < 7; ++i)
+    q[i] = arm.q_min_rad[i] + unitInterval(rng) * (arm.q_max_rad[i] - arm.q_min_rad[i]);
+  return q;
+}
+
+inline int lineCount(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
 }
 
 // Runs a shell command, returns its exit status and captures stdout+stderr.

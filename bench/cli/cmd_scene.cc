@@ -1,7 +1,6 @@
 // Subcommands that make and look at instances: `instances`, `export`, `render`.
 #include <cstdio>
 #include <memory>
-#include <sstream>
 
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
@@ -11,25 +10,6 @@
 #include "sim/scene_builder.h"
 
 namespace ortamp::cli {
-std::vector<int> parseIntList(const std::string& text, const std::string& option) {
-  std::vector<int> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    size_t used = 0;
-    int v = 0;
-    try {
-      v = std::stoi(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || v < 1)
-      throw UserError(option + ": '" + item + "' is not a positive integer");
-    out.push_back(v);
-  }
-  if (out.empty()) throw UserError(option + ": empty list");
-  return out;
-}
 
 Runner addInstancesCommand(CLI::App& app) {
   struct Opts {

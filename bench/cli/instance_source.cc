@@ -1,9 +1,31 @@
 #include "bench/cli/instance_source.h"
 
+#include <sstream>
+
 #include "sim/errors.h"
 #include "sim/json_io.h"
 
 namespace ortamp::cli {
+
+std::vector<int> parseIntList(const std::string& text, const std::string& option) {
+  std::vector<int> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    size_t used = 0;
+    int v = 0;
+    try {
+      v = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || v < 1)
+      throw UserError(option + ": '" + item + "' is not a positive integer");
+    out.push_back(v);
+  }
+  if (out.empty()) throw UserError(option + ": empty list");
+  return out;
+}
 
 void InstanceSource::addOptions(CLI::App& app) {
   app.add_option("--instance", file, "instance JSON file (one instance, or a set with --index)");
@@ -11,8 +33,7 @@ void InstanceSource::addOptions(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--objects", objects, "generate an instance with this many objects")
       ->check(CLI::PositiveNumber);
-  app.add_option("--seed", seed, "seed of the generated instance")
-      ->each([this](const std::string&) { seed_given = true; });
+  app.add_option("--seed", seed, "seed of the generated instance");
 }
 
 Instance InstanceSource::load(const SceneConfig& scene) const {

@@ -20,7 +20,6 @@ struct InstanceSource {
   int index = 0;
   int objects = 0;
   uint64_t seed = 0;
-  bool seed_given = false;
 
   void addOptions(CLI::App& app);
   // Throws UserError when neither or both ways are given, or the file is bad.

@@ -54,7 +54,8 @@ void BM_CollisionVerdictFast(benchmark::State& state) {
   ortamp::MjDataPtr d = world.makeData();
   world.setObjects(d.get(), ortamp::generateInstance(scene(), 15, 1).objects);
   int collisions = 0;
-  for (auto _ : state) collisions += world.inCollision(d.get(), 5e-4);
+  const double tolerance_m = world.scene().env.collision_tolerance_m;
+  for (auto _ : state) collisions += world.inCollision(d.get(), tolerance_m);
   benchmark::DoNotOptimize(collisions);
   state.counters["pairs"] = static_cast<double>(world.candidatePairs());
 }
