@@ -124,6 +124,7 @@ ortamp_test(test_feasibility)
 ortamp_test(test_env)
 ortamp_test(test_agents ortamp_bench ortamp_agents)
 ortamp_test(test_bench ortamp_bench ortamp_agents)
+ortamp_test(test_replay ortamp_agents)
 
 # ---- micro benchmarks ----
 add_executable(bench_micro bench/micro/bench_micro.cc)

@@ -9,8 +9,8 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 
-#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 
 namespace ortamp {
@@ -53,86 +53,116 @@ ArmQ fromState(const ob::State* s) {
 ArmPlanner::ArmPlanner(const World& world, const ArmKinematics& kinematics)
     : world_(world), kin_(kinematics) {
   const SceneConfig& s = world.scene();
-  const double along = std::max(s.gripper.flange_to_tcp_m + s.gripper.finger_half_m[2],
-                                s.gripper.flange_to_tcp_m + s.object.radius_m);
+  const GripperConfig& g = s.gripper;
+  const double along = g.flange_to_tcp_m + std::max(g.fingertip_past_tcp_m, s.object.radius_m);
   const double across =
-      std::max({s.gripper.palm_half_m[1], 0.5 * s.gripper.stroke_m + 2 * s.gripper.finger_half_m[1],
-                s.object.radius_m});
+      std::max({g.housing_half_m[1], g.linkage_half_m[1], g.knuckle_outer_m, s.object.radius_m});
   // Hand x is vertical in a side grasp: the held object reaches half its height along it.
-  const double up = std::max(s.gripper.palm_half_m[0], 0.5 * s.object.height_m);
+  const double up = std::max({g.housing_half_m[0], g.finger_half_m[0], 0.5 * s.object.height_m});
   for (int k = 0; k < 8; ++k)
     gripper_corners_[k] = {(k & 1 ? up : -up), (k & 2 ? across : -across), (k & 4 ? along : 0.0)};
   quietOmpl();
 }
 
-double ArmPlanner::gripperTravel(double base_x_m, const ArmQ& a, const ArmQ& b) const {
-  const Eigen::Isometry3d ha = kin_.handPose(base_x_m, a), hb = kin_.handPose(base_x_m, b);
+double ArmPlanner::gripperTravel(const RobotConfig& a, const RobotConfig& b) const {
+  const Eigen::Isometry3d ha = kin_.handPose(a.base_x_m, a.arm_q_rad),
+                          hb = kin_.handPose(b.base_x_m, b.arm_q_rad);
   double travel = 0;
   for (const Eigen::Vector3d& c : gripper_corners_)
     travel = std::max(travel, (ha * c - hb * c).norm());
   return travel;
 }
 
-bool ArmPlanner::isFree(mjData* d, double base_x_m, const ArmQ& q, std::string* cause) const {
-  world_.setBase(d, base_x_m);
-  world_.setArm(d, q);
+bool ArmPlanner::isFree(mjData* d, const RobotConfig& c, std::string* cause) const {
+  world_.setRobot(d, c);
   std::string pair;
-  const bool hit = world_.inCollision(d, world_.scene().env.collision_tolerance_m, &pair);
+  const bool hit =
+      world_.inCollision(d, world_.scene().env.collision_tolerance_m, cause ? &pair : nullptr);
   if (hit && cause) *cause = "collision " + pair;
   return !hit;
 }
 
-bool ArmPlanner::checkArc(mjData* d, double base_x_m, const ArmQ& a, const ArmQ& b, double spacing,
-                          int depth, std::vector<ArmQ>* out, std::string* cause,
-                          int* checks) const {
-  if (depth < 12 && gripperTravel(base_x_m, a, b) > spacing) {
-    ArmQ mid;
-    for (int i = 0; i < 7; ++i) mid[i] = 0.5 * (a[i] + b[i]);
-    return checkArc(d, base_x_m, a, mid, spacing, depth + 1, out, cause, checks) &&
-           checkArc(d, base_x_m, mid, b, spacing, depth + 1, out, cause, checks);
+double ArmPlanner::clearanceOf(mjData* d, const RobotConfig& c, std::string* cause) const {
+  const EnvConfig& e = world_.scene().env;
+  world_.setRobot(d, c);
+  std::string pair;
+  const double clear =
+      world_.clearance(d, e.clearance_margin_m, e.collision_tolerance_m, cause ? &pair : nullptr);
+  if (clear < -e.collision_tolerance_m && cause) *cause = "collision " + pair;
+  return clear;
+}
+
+bool ArmPlanner::certify(mjData* d, const RobotConfig& a, double ca, const RobotConfig& b,
+                         double cb, int depth, std::string* cause, int* checks) const {
+  const double tol = world_.scene().env.collision_tolerance_m;
+  if (ca + cb + 2 * tol >= world_.motionBound(a, b)) return true;
+  if (depth >= kMaxSplitDepth) {
+    if (cause) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "no clearance to certify the motion (%.1f and %.1f mm at the ends of a %.2f mm "
+                    "piece)",
+                    1000 * ca, 1000 * cb, 1000 * world_.motionBound(a, b));
+      *cause = buf;
+    }
+    return false;
   }
+  const RobotConfig mid = interpolate(a, b, 0.5);
   ++*checks;
-  if (!isFree(d, base_x_m, b, cause)) return false;
-  if (out) out->push_back(b);
-  return true;
+  const double cm = clearanceOf(d, mid, cause);
+  if (cm < -tol) return false;
+  return certify(d, a, ca, mid, cm, depth + 1, cause, checks) &&
+         certify(d, mid, cm, b, cb, depth + 1, cause, checks);
 }
 
-bool ArmPlanner::checkLine(mjData* d, double base_x_m, const ArmQ& from, const ArmQ& to,
-                           std::vector<ArmQ>* out, std::string* cause, int* checks) const {
-  const double spacing = world_.scene().env.waypoint_spacing_m;
-  // Split until every piece moves the gripper by at most the spacing; check each new end.
-  const int pieces =
-      std::max(1, static_cast<int>(std::ceil(gripperTravel(base_x_m, from, to) / spacing)));
-  ArmQ prev = from;
-  for (int k = 1; k <= pieces; ++k) {
-    const double t = static_cast<double>(k) / pieces;
-    ArmQ q;
-    for (int i = 0; i < 7; ++i) q[i] = from[i] + t * (to[i] - from[i]);
-    // Pieces of equal joint length move the gripper unequally: split a long one until it fits.
-    if (!checkArc(d, base_x_m, prev, q, spacing, 0, out, cause, checks)) return false;
-    prev = q;
+void ArmPlanner::appendWaypoints(const RobotConfig& a, const RobotConfig& b, int depth,
+                                 std::vector<RobotConfig>* out) const {
+  if (depth < 12 && gripperTravel(a, b) > world_.scene().env.waypoint_spacing_m) {
+    const RobotConfig mid = interpolate(a, b, 0.5);
+    appendWaypoints(a, mid, depth + 1, out);
+    appendWaypoints(mid, b, depth + 1, out);
+    return;
+  }
+  out->push_back(b);
+}
+
+bool ArmPlanner::checkPath(mjData* d, const std::vector<RobotConfig>& points,
+                           std::vector<RobotConfig>* out, std::string* cause, int* checks) const {
+  const double tol = world_.scene().env.collision_tolerance_m;
+  if (points.empty()) return true;
+  ++*checks;
+  double prev = clearanceOf(d, points[0], cause);
+  if (prev < -tol) return false;
+  for (size_t k = 1; k < points.size(); ++k) {
+    ++*checks;
+    const double next = clearanceOf(d, points[k], cause);
+    if (next < -tol) return false;
+    if (!certify(d, points[k - 1], prev, points[k], next, 0, cause, checks)) return false;
+    if (out) appendWaypoints(points[k - 1], points[k], 0, out);
+    prev = next;
   }
   return true;
 }
 
-ArmPath ArmPlanner::plan(mjData* d, double base_x_m, const ArmQ& from, const ArmQ& to,
+ArmPath ArmPlanner::plan(mjData* d, const RobotConfig& from, const RobotConfig& to,
                          uint64_t seed) const {
   ArmPath path;
   std::string cause;
-  if (!isFree(d, base_x_m, from, &cause)) {
+  path.collision_checks = 2;
+  if (!isFree(d, from, &cause)) {
     path.cause = "start configuration in " + cause;
     return path;
   }
-  if (!isFree(d, base_x_m, to, &cause)) {
+  if (!isFree(d, to, &cause)) {
     path.cause = "goal configuration in " + cause;
     return path;
   }
-  path.collision_checks = 2;
-  path.q = {from};
-  if (checkLine(d, base_x_m, from, to, &path.q, &cause, &path.collision_checks)) {
+  path.path = {from};
+  if (checkLine(d, from, to, &path.path, &cause, &path.collision_checks)) {
     path.ok = true;
     return path;
   }
+  const double base_x_m = from.base_x_m;
 
   // RRT-Connect in the 7-D joint box.
   const EnvConfig& env = world_.scene().env;
@@ -150,43 +180,35 @@ ArmPath ArmPlanner::plan(mjData* d, double base_x_m, const ArmQ& from, const Arm
   int checks = 0;
   si->setStateValidityChecker([&](const ob::State* s) {
     ++checks;
-    return isFree(d, base_x_m, fromState(s), nullptr);
+    return isFree(d, {base_x_m, fromState(s)}, nullptr);
   });
-  // About 0.03 rad between checks on OMPL's edges; the result is re-checked densely below.
+  // About 0.03 rad between checks on OMPL's edges; the result is re-checked soundly below.
   si->setStateValidityCheckingResolution(0.0025);
   si->setup();
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   ob::ScopedState<> start(space), goal(space);
   for (int i = 0; i < 7; ++i) {
-    start[i] = from[i];
-    goal[i] = to[i];
+    start[i] = from.arm_q_rad[i];
+    goal[i] = to.arm_q_rad[i];
   }
   pdef->setStartAndGoalStates(start, goal);
   SeededRRTConnect planner(si, seed);
   planner.setProblemDefinition(pdef);
   planner.setup();
-  const auto t0 = std::chrono::steady_clock::now();
+  // The budget is counted in collision checks only, so the verdict never depends on the load.
   const int budget = env.planner_max_checks;
-  const double limit = env.planner_time_limit_s;
-  bool timed_out = false;
-  const ob::PlannerTerminationCondition ptc([&] {
-    if (checks >= budget) return true;
-    timed_out =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > limit;
-    return timed_out;
-  });
+  const ob::PlannerTerminationCondition ptc([&] { return checks >= budget; });
   const ob::PlannerStatus status = planner.solve(ptc);
   path.collision_checks += checks;
   checks = 0;
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-    path.cause = std::string("RRT-Connect found no path within ") +
-                 (timed_out ? std::to_string(limit) + " s" : std::to_string(budget) + " checks") +
-                 " (straight line: " + cause + ")";
+    path.cause = "RRT-Connect found no path within " + std::to_string(budget) +
+                 " checks (straight line: " + cause + ")";
     return path;
   }
   const auto& states = pdef->getSolutionPath()->as<og::PathGeometric>()->getStates();
-  std::vector<ArmQ> sparse;
-  for (const ob::State* s : states) sparse.push_back(fromState(s));
+  std::vector<RobotConfig> sparse;
+  for (const ob::State* s : states) sparse.push_back({base_x_m, fromState(s)});
 
   // Greedy shortcut with OMPL's own (coarser) motion check: from each state jump to the farthest
   // one reachable in a straight line. Then every kept edge is checked densely once.
@@ -197,13 +219,12 @@ ArmPath ArmPlanner::plan(mjData* d, double base_x_m, const ArmQ& from, const Arm
     kept.push_back(j);
   }
   path.collision_checks += checks;  // the shortcut's own checks (the solve's were added above)
-  path.q = {from};
-  for (size_t k = 1; k < kept.size(); ++k) {
-    if (!checkLine(d, base_x_m, sparse[kept[k - 1]], sparse[kept[k]], &path.q, &cause,
-                   &path.collision_checks)) {
-      path.cause = "RRT-Connect path fails the dense check: " + cause;
-      return path;
-    }
+  std::vector<RobotConfig> corners;
+  for (size_t k : kept) corners.push_back(sparse[k]);
+  path.path = {from};
+  if (!checkPath(d, corners, &path.path, &cause, &path.collision_checks)) {
+    path.cause = "RRT-Connect path fails the sound check: " + cause;
+    return path;
   }
   path.ok = true;
   return path;

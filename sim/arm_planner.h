@@ -1,11 +1,23 @@
-// Collision-free arm motions between two joint configurations, the base fixed: first the
-// straight joint-space line, and if that collides, OMPL's RRT-Connect followed by a greedy,
-// deterministic shortcut. Every waypoint returned was collision-checked, and consecutive
-// waypoints are at most `waypoint_spacing_m` of gripper travel apart.
+// Collision-free motions of the robot, checked soundly between the configurations it checks.
+//
+// Soundness: along the straight line from a to b in (base, joint) space no point of the robot or
+// of a held object moves by more than B = World::motionBound(a, b) relative to anything else.
+// If c_a and c_b are the clearances at the ends (signed distances, capped at the scene's
+// clearance_margin_m), a point at fraction t has clearance >= max(c_a - tB, c_b - (1 - t)B) >=
+// (c_a + c_b - B) / 2. So when c_a + c_b + 2 tol >= B the whole line penetrates nothing by more
+// than the collision tolerance tol; otherwise the line is split at its middle, which is checked,
+// and each half is certified the same way. Far from obstacles this checks a long motion with a
+// few checks; in a narrow gap it refines until the gap certifies the motion, or gives up after
+// kMaxSplitDepth halvings (a motion that grazes at zero clearance cannot be certified).
+//
+// Arm motions with the base fixed: first the straight joint-space line, and if that collides,
+// OMPL's RRT-Connect followed by a greedy, deterministic shortcut, then the sound check above on
+// every kept edge. The waypoints returned for replay are at most `waypoint_spacing_m` of gripper
+// travel apart (those between checked configurations lie on certified lines).
 //
 // Determinism: RRT-Connect runs with its own seeded sampler and generator, linear nearest
-// neighbours, and a budget counted in collision checks (not seconds), so a seed gives the same
-// path on any thread and machine. The wall-clock limit is only a safety net.
+// neighbours, and a budget counted in collision checks only (no wall clock), so a seed gives the
+// same verdict and path on any thread, machine and load.
 //
 // Thread rules: an ArmPlanner uses the mjData it is given; give each thread its own.
 #pragma once
@@ -15,41 +27,55 @@
 #include <vector>
 
 #include "sim/arm_kinematics.h"
+#include "sim/robot_config.h"
 #include "sim/world.h"
 
 namespace ortamp {
 
 struct ArmPath {
   bool ok = false;
-  std::string cause;    // why not, when !ok
-  std::vector<ArmQ> q;  // from the start to the goal, both included
+  std::string cause;              // why not, when !ok
+  std::vector<RobotConfig> path;  // from the start to the goal, both included
   int collision_checks = 0;
 };
 
 class ArmPlanner {
  public:
+  static constexpr int kMaxSplitDepth = 14;
+
   ArmPlanner(const World& world, const ArmKinematics& kinematics);
 
-  // The objects, the held object and the gripper must already be set in d.
-  ArmPath plan(mjData* d, double base_x_m, const ArmQ& from, const ArmQ& to, uint64_t seed) const;
+  // Plans from `from` to `to` (the same base position). The objects, the held object and the
+  // gripper must already be set in d.
+  ArmPath plan(mjData* d, const RobotConfig& from, const RobotConfig& to, uint64_t seed) const;
 
-  // Checks the straight joint-space line from `from` to `to` densely; appends the waypoints
-  // after `from` (up to and including `to`) to out. False with a cause on the first collision.
-  bool checkLine(mjData* d, double base_x_m, const ArmQ& from, const ArmQ& to,
-                 std::vector<ArmQ>* out, std::string* cause, int* checks) const;
+  // Checks the polyline through points[0..n] soundly (every point, and the lines between them);
+  // appends the replay waypoints after points[0], up to and including points[n], to out (if
+  // given). False with a cause on the first collision or line that cannot be certified.
+  bool checkPath(mjData* d, const std::vector<RobotConfig>& points, std::vector<RobotConfig>* out,
+                 std::string* cause, int* checks) const;
+  bool checkLine(mjData* d, const RobotConfig& from, const RobotConfig& to,
+                 std::vector<RobotConfig>* out, std::string* cause, int* checks) const {
+    return checkPath(d, {from, to}, out, cause, checks);
+  }
 
   // Collision check of one configuration (objects, held object as set in d).
-  bool isFree(mjData* d, double base_x_m, const ArmQ& q, std::string* cause) const;
+  bool isFree(mjData* d, const RobotConfig& c, std::string* cause) const;
 
   // How far any point of the gripper (or a held object) moves between two configurations: the
   // largest displacement of the corners of a box around gripper and held object (exact for the
   // endpoints of a rigid motion, since the largest displacement of a box is at a corner).
-  double gripperTravel(double base_x_m, const ArmQ& a, const ArmQ& b) const;
+  double gripperTravel(const RobotConfig& a, const RobotConfig& b) const;
 
  private:
-  // Checks b, after splitting a..b in halves until each moves the gripper by <= spacing.
-  bool checkArc(mjData* d, double base_x_m, const ArmQ& a, const ArmQ& b, double spacing, int depth,
-                std::vector<ArmQ>* out, std::string* cause, int* checks) const;
+  // The clearance of c (see World::clearance), capped at the scene's margin.
+  double clearanceOf(mjData* d, const RobotConfig& c, std::string* cause) const;
+  // Certifies the line a..b given the clearances at its ends, splitting as described above.
+  bool certify(mjData* d, const RobotConfig& a, double ca, const RobotConfig& b, double cb,
+               int depth, std::string* cause, int* checks) const;
+  // Appends waypoints after a up to b, each piece at most the spacing of gripper travel.
+  void appendWaypoints(const RobotConfig& a, const RobotConfig& b, int depth,
+                       std::vector<RobotConfig>* out) const;
 
   const World& world_;
   const ArmKinematics& kin_;

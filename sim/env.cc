@@ -58,26 +58,32 @@ const char* outcomeName(SubActionOutcome o) {
 }
 
 Env::Env(std::shared_ptr<const World> world)
-    : world_(std::move(world)), checker_(*world_), query_(std::make_unique<Query>(checker_)) {}
+    : world_(std::move(world)),
+      checker_(*world_),
+      query_(std::make_unique<Query>(checker_, *this)) {}
 
+// Queries plan with the seeds the next step will use, so an action the query accepts for the
+// current board is accepted by the step too.
 bool Env::Query::canGrasp(const std::vector<ObjectXY>& objects, int id, double base_x_m) {
   ++queries_;
-  return checker_.grasp(objects, id, base_x_m, 0).ok;
+  return checker_.grasp(objects, id, base_x_m, env_.stepSeed(2)).ok;
 }
 
 bool Env::Query::canPlace(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
                           double base_x_m) {
   ++queries_;
-  return checker_.place(objects, id, spot, base_x_m, 0).ok;
+  return checker_.place(objects, id, spot, base_x_m, env_.stepSeed(4)).ok;
 }
 
 bool Env::Query::canRelocate(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
                              double base_x_m) {
   ++queries_;
   if (!checker_.spotIsFree(objects, id, spot, nullptr)) return false;
-  return checker_.grasp(objects, id, base_x_m, 0).ok &&
-         checker_.place(objects, id, spot, base_x_m, 0).ok;
+  return checker_.grasp(objects, id, base_x_m, env_.stepSeed(2)).ok &&
+         checker_.place(objects, id, spot, base_x_m, env_.stepSeed(4)).ok;
 }
+
+uint64_t Env::stepSeed(int sub) const { return ortamp::stepSeed(seed_, step_index_, sub); }
 
 bool Env::Query::spotIsFree(const std::vector<ObjectXY>& objects, int id,
                             const ObjectXY& spot) const {
@@ -208,8 +214,7 @@ StepResult Env::step(const Action& a) {
 
   bool ok = absorb(checker_.baseMove(objects_, -1, base_x_, base_grasp), 0, Failure::kBaseForGrasp,
                    "i") &&
-            absorb(checker_.grasp(objects_, id, base_grasp, stepSeed(seed_, step_index_, 2)), 1,
-                   Failure::kGrasp, "ii");
+            absorb(checker_.grasp(objects_, id, base_grasp, stepSeed(2)), 1, Failure::kGrasp, "ii");
   ObjectXY spot{};
   double base_place = base_grasp;
   if (ok && !target) {
@@ -217,9 +222,12 @@ StepResult Env::step(const Action& a) {
     spot = placeCommand(a.place[0], a.place[1]);
     ok = absorb(checker_.baseMove(objects_, id, base_grasp, base_place), 2, Failure::kBaseForPlace,
                 "iii") &&
-         absorb(checker_.place(objects_, id, spot, base_place, stepSeed(seed_, step_index_, 4)), 3,
-                Failure::kPlace, "iv");
+         absorb(checker_.place(objects_, id, spot, base_place, stepSeed(4)), 3, Failure::kPlace,
+                "iv");
   }
+  // The motions of the sub-actions before a failure were checked, but the step changed nothing.
+  if (!ok)
+    for (Segment& seg : info.segments) seg.executed = false;
 
   switch (info.failure) {
     case Failure::kNone:

@@ -126,7 +126,7 @@ class Env {
   class Query : public FeasibilityQuery {
    public:
     // Shares the environment's checker: queries run between steps, never during one.
-    explicit Query(FeasibilityChecker& checker) : checker_(checker) {}
+    Query(FeasibilityChecker& checker, const Env& env) : checker_(checker), env_(env) {}
     bool canGrasp(const std::vector<ObjectXY>& objects, int id, double base_x_m) override;
     bool canPlace(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
                   double base_x_m) override;
@@ -139,8 +139,12 @@ class Env {
 
    private:
     FeasibilityChecker& checker_;
+    const Env& env_;
     int queries_ = 0;
   };
+
+  // The planner seed of sub-action `sub` (2: grasp, 4: place) of the coming step.
+  uint64_t stepSeed(int sub) const;
 
   std::shared_ptr<const World> world_;
   FeasibilityChecker checker_;

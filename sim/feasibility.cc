@@ -19,30 +19,42 @@ uint64_t mix(uint64_t a, uint64_t b) {
   return x ^ (x >> 31);
 }
 
-Waypoint waypoint(double base_x, const ArmQ& q) {
-  Waypoint w;
-  w[0] = base_x;
-  for (int i = 0; i < 7; ++i) w[i + 1] = q[i];
-  return w;
+double deg(double rad) { return rad * 180 / M_PI; }
+
+// A grasp pose must be tight: the held object rides at the TCP, so an IK error there would
+// press it into the board (0.2 mm and 3 mrad keep the object's rim within 0.3 mm of the board,
+// inside the collision tolerance).
+IkOptions graspIkOptions() {
+  IkOptions o;
+  o.position_tolerance_m = 2e-4;
+  o.angle_tolerance_rad = 3e-3;
+  return o;
 }
 
 IkOptions lineIkOptions() {
-  IkOptions o;
+  IkOptions o = graspIkOptions();
   o.max_restarts = 0;  // along the line the warm start must hold, else it is a branch jump
   return o;
 }
 
+double maxJointStep(const ArmQ& a, const ArmQ& b) {
+  double jump = 0;
+  for (int i = 0; i < 7; ++i) jump = std::max(jump, std::abs(a[i] - b[i]));
+  return jump;
+}
+
 }  // namespace
 
-struct FeasibilityChecker::Approach {
-  double yaw = 0;
-  std::vector<ArmQ> line;  // [0] at the grasp pose, back to [n] at the pre-grasp
+// One yaw's approach line: IK configurations every line_step_m from the grasp pose ([0]) back
+// to the pre-grasp outside the shelf ([n]), at the grasp height (empty hand) or lifted (held).
+struct FeasibilityChecker::Line {
+  std::vector<RobotConfig> points;
 };
 
 FeasibilityChecker::FeasibilityChecker(const World& world)
     : world_(world),
       kin_(world.scene().arm, world.scene().gripper),
-      ik_(world.scene().arm, world.scene().gripper),
+      ik_(world.scene().arm, world.scene().gripper, graspIkOptions()),
       line_ik_(world.scene().arm, world.scene().gripper, lineIkOptions()),
       planner_(world, kin_),
       data_(world.makeData()) {
@@ -71,6 +83,13 @@ bool FeasibilityChecker::spotIsFree(const std::vector<ObjectXY>& objects, int ob
   return true;
 }
 
+void FeasibilityChecker::setHand(int held) {
+  const SceneConfig& s = world_.scene();
+  world_.setHeldObject(data_.get(), held);
+  world_.setGripperOpening(data_.get(),
+                           held >= 0 ? 2 * s.object.radius_m : s.gripper.pregrasp_opening_m);
+}
+
 Verdict FeasibilityChecker::baseMove(const std::vector<ObjectXY>& objects, int held,
                                      double from_x_m, double to_x_m) {
   Verdict v;
@@ -84,87 +103,74 @@ Verdict FeasibilityChecker::baseMove(const std::vector<ObjectXY>& objects, int h
                   s.base.shelf_gap_min_m);
     return v;
   }
-  mjData* d = data_.get();
-  world_.setObjects(d, objects);
-  world_.setHeldObject(d, held);
-  world_.setGripperOpening(d, s.gripper.stroke_m);
+  world_.setObjects(data_.get(), objects);
+  setHand(held);
+  const RobotConfig from{from_x_m, s.arm.q_home_rad}, to{to_x_m, s.arm.q_home_rad};
   Segment seg;
   seg.phase = "base_move";
   seg.held = held;
-  const double spacing = s.env.waypoint_spacing_m;
-  const int pieces =
-      std::max(1, static_cast<int>(std::ceil(std::abs(to_x_m - from_x_m) / spacing)));
-  for (int k = 0; k <= pieces; ++k) {
-    const double x = from_x_m + (to_x_m - from_x_m) * k / pieces;
-    std::string why;
-    ++v.collision_checks;
-    if (!planner_.isFree(d, x, s.arm.q_home_rad, &why)) {
-      v.cause = "base move: " + why + fmt(" at x %.3f m", x);
-      return v;
-    }
-    seg.waypoints.push_back(waypoint(x, s.arm.q_home_rad));
+  seg.path = {from};
+  std::string why;
+  if (!planner_.checkLine(data_.get(), from, to, &seg.path, &why, &v.collision_checks)) {
+    v.cause = "base move: " + why;
+    return v;
   }
   v.segments.push_back(std::move(seg));
   v.ok = true;
   return v;
 }
 
-bool FeasibilityChecker::solveApproach(const ObjectXY& at, double yaw, double base_x_m,
-                                       Approach* out, std::string* cause, Verdict* v) {
+bool FeasibilityChecker::solveLine(const ObjectXY& at, double yaw, double base_x_m, double lift_m,
+                                   const Line* warm, Line* out, std::string* cause, Verdict* v) {
   const SceneConfig& s = world_.scene();
   const EnvConfig& e = s.env;
   const Eigen::Vector3d u(std::cos(yaw), std::sin(yaw), 0.0);
-  const Eigen::Vector3d grasp(at.x_m, at.y_m, s.shelf.board_top_z_m + s.object.grasp_height_m);
+  const Eigen::Vector3d grasp(at.x_m, at.y_m,
+                              s.shelf.board_top_z_m + s.object.grasp_height_m + lift_m);
   // Back off along the approach until the finger tips are clear of the shelf front.
-  const double tip = s.gripper.finger_half_m[2];
+  const double tip = s.gripper.fingertip_past_tcp_m;
   const double back =
       (grasp.x() + tip * u.x() - (s.shelf.front_x_m - e.pregrasp_clearance_m)) / u.x();
   const int n = std::max(1, static_cast<int>(std::ceil(back / e.line_step_m)));
-  const size_t yaw_index = std::find(yaws_.begin(), yaws_.end(), yaw) - yaws_.begin();
-  mjData* d = data_.get();
-  out->yaw = yaw;
-  out->line.clear();
+  const char* what = lift_m > 0 ? "lifted" : "grasp";
+  out->points.clear();
   GraspPose target{grasp, yaw};
   ++v->ik_solves;
-  IkResult r = ik_.solve(target, base_x_m, seeds_->seed(yaw_index, base_x_m, at.x_m, at.y_m));
+  IkResult r;
+  if (warm) {
+    r = line_ik_.solve(target, base_x_m, warm->points[0].arm_q_rad);
+  } else {
+    const size_t yaw_index = std::find(yaws_.begin(), yaws_.end(), yaw) - yaws_.begin();
+    r = ik_.solve(target, base_x_m, seeds_->seed(yaw_index, base_x_m, at.x_m, at.y_m));
+  }
   if (!r.success) {
-    *cause = fmt("no IK for the grasp at yaw %.0f deg (residual %.1f mm)", yaw * 180 / M_PI,
-                 r.position_error_m * 1000);
+    *cause = std::string("no IK for the ") + what +
+             fmt(" pose at yaw %.0f deg (residual %.1f mm)", deg(yaw), r.position_error_m * 1000);
     return false;
   }
-  std::string why;
-  ++v->collision_checks;
-  if (!planner_.isFree(d, base_x_m, r.q_rad, &why)) {
-    *cause = fmt("grasp pose at yaw %.0f deg in ", yaw * 180 / M_PI) + why;
+  if (warm && maxJointStep(r.q_rad, warm->points[0].arm_q_rad) > e.max_joint_step_rad) {
+    *cause = fmt("IK branch jump between the grasp and the lifted pose at yaw %.0f deg", deg(yaw));
     return false;
   }
-  out->line.push_back(r.q_rad);
+  out->points.push_back({base_x_m, r.q_rad});
   for (int k = 1; k <= n; ++k) {
     target.tcp_world_m = grasp - (back * k / n) * u;
     ++v->ik_solves;
-    const IkResult rk = line_ik_.solve(target, base_x_m, out->line.back());
+    const ArmQ& prev = out->points.back().arm_q_rad;
+    const IkResult rk = line_ik_.solve(target, base_x_m, warm ? warm->points[k].arm_q_rad : prev);
     if (!rk.success) {
-      *cause = fmt("no IK on the approach line %.0f mm from the grasp at yaw %.0f deg",
-                   1000 * back * k / n, yaw * 180 / M_PI);
+      *cause = std::string("no IK on the ") + what +
+               fmt(" approach line %.0f mm from the grasp at yaw %.0f deg", 1000 * back * k / n,
+                   deg(yaw));
       return false;
     }
-    double jump = 0;
-    for (int i = 0; i < 7; ++i) jump = std::max(jump, std::abs(rk.q_rad[i] - out->line.back()[i]));
+    const double jump = maxJointStep(rk.q_rad, prev);
     if (jump > e.max_joint_step_rad) {
-      *cause = fmt("IK branch jump of %.2f rad on the approach line at yaw %.0f deg", jump,
-                   yaw * 180 / M_PI);
+      *cause =
+          fmt("IK branch jump of %.2f rad on the approach line at yaw %.0f deg", jump, deg(yaw));
       return false;
     }
-    // Between two line samples the joints move a little; keep the waypoints dense.
-    std::vector<ArmQ> piece;
-    if (!planner_.checkLine(d, base_x_m, out->line.back(), rk.q_rad, &piece, &why,
-                            &v->collision_checks)) {
-      *cause = fmt("approach line at yaw %.0f deg, %.0f mm out: ", yaw * 180 / M_PI,
-                   1000 * back * k / n) +
-               why;
-      return false;
-    }
-    out->line.insert(out->line.end(), piece.begin(), piece.end());
+    out->points.push_back({base_x_m, rk.q_rad});
   }
   return true;
 }
@@ -174,76 +180,92 @@ Verdict FeasibilityChecker::handOver(const std::vector<ObjectXY>& objects, int o
                                      bool picking) {
   const SceneConfig& s = world_.scene();
   mjData* d = data_.get();
-  // While reaching in: picking -> nothing held, the object on the board; placing -> held.
-  // The board on the way out: unchanged when picking, the object at its new spot when placing.
-  std::vector<ObjectXY> after = objects;
-  after[object] = at;
-  const int held_in = picking ? -1 : object, held_out = picking ? object : -1;
-  const std::vector<ObjectXY>& board_in = objects;
-  const std::vector<ObjectXY>& board_out = after;
-  const std::string sub = picking ? "ii" : "iv";
+  // The board with the object at `at`: where it stands before a pick, its new spot after a
+  // place. The empty hand works at the grasp height, the loaded one `lift_m` higher: picking
+  // goes in empty, closes, lifts and leaves loaded; placing goes in loaded, lowers, opens and
+  // leaves empty.
+  std::vector<ObjectXY> board = objects;
+  board[object] = at;
+  world_.setObjects(d, board);
+  const RobotConfig home{base_x_m, s.arm.q_home_rad};
 
   Verdict v;
   std::string first_cause;
+  const auto fail = [&](const std::string& c) {
+    if (first_cause.empty()) first_cause = c;
+  };
   for (double yaw : yaws_) {
-    world_.setObjects(d, board_in);
-    world_.setHeldObject(d, held_in);
-    world_.setGripperOpening(d, s.gripper.stroke_m);
-    Approach a;
+    const std::string at_yaw = fmt(" at yaw %.0f deg: ", deg(yaw));
+    Line empty, loaded;
     std::string cause;
-    if (!solveApproach(at, yaw, base_x_m, &a, &cause, &v)) {
-      if (first_cause.empty()) first_cause = cause;
+    if (!solveLine(at, yaw, base_x_m, 0.0, nullptr, &empty, &cause, &v)) {
+      fail(cause);
       continue;
     }
-    const ArmQ& pre = a.line.back();
-    // Out: the same joint line backwards, now with the object in the hand (picking) or left on
-    // the board at its new spot (placing).
-    world_.setObjects(d, board_out);
-    world_.setHeldObject(d, held_out);
-    bool out_ok = true;
-    for (const ArmQ& q : a.line) {
-      ++v.collision_checks;
-      if (!planner_.isFree(d, base_x_m, q, &cause)) {
-        if (first_cause.empty())
-          first_cause = fmt("retreat at yaw %.0f deg in ", yaw * 180 / M_PI) + cause;
-        out_ok = false;
-        break;
-      }
+    // Empty hand along the line (the checks run from the grasp pose outwards).
+    setHand(-1);
+    std::vector<RobotConfig> empty_path = {empty.points[0]};
+    if (!planner_.checkPath(d, empty.points, &empty_path, &cause, &v.collision_checks)) {
+      fail("empty-handed approach line" + at_yaw + cause);
+      continue;
     }
-    if (!out_ok) continue;
-    // The way in is planned last of the cheap checks; it runs with the board as it was.
-    world_.setObjects(d, board_in);
-    world_.setHeldObject(d, held_in);
-    const ArmPath in = planner_.plan(d, base_x_m, s.arm.q_home_rad, pre, mix(seed, 1));
+    if (!solveLine(at, yaw, base_x_m, s.object.lift_m, &empty, &loaded, &cause, &v)) {
+      fail(cause);
+      continue;
+    }
+    setHand(object);
+    std::vector<RobotConfig> lift_path = {empty.points[0]};
+    if (!planner_.checkLine(d, empty.points[0], loaded.points[0], &lift_path, &cause,
+                            &v.collision_checks)) {
+      fail((picking ? "lift" : "lowering") + at_yaw + cause);
+      continue;
+    }
+    std::vector<RobotConfig> loaded_path = {loaded.points[0]};
+    if (!planner_.checkPath(d, loaded.points, &loaded_path, &cause, &v.collision_checks)) {
+      fail("approach line holding the object" + at_yaw + cause);
+      continue;
+    }
+    // The way in, then the way out: planned last, they are the dearest checks.
+    const int held_in = picking ? -1 : object, held_out = picking ? object : -1;
+    const RobotConfig& pre_in = (picking ? empty : loaded).points.back();
+    const RobotConfig& pre_out = (picking ? loaded : empty).points.back();
+    setHand(held_in);
+    const ArmPath in = planner_.plan(d, home, pre_in, mix(seed, 1));
     v.collision_checks += in.collision_checks;
     if (!in.ok) {
-      if (first_cause.empty())
-        first_cause = fmt("home to pre-grasp at yaw %.0f deg: ", yaw * 180 / M_PI) + in.cause;
+      fail("home to pre-grasp" + at_yaw + in.cause);
       continue;
     }
-    world_.setObjects(d, board_out);
-    world_.setHeldObject(d, held_out);
-    const ArmPath home = planner_.plan(d, base_x_m, pre, s.arm.q_home_rad, mix(seed, 2));
-    v.collision_checks += home.collision_checks;
-    if (!home.ok) {
-      if (first_cause.empty())
-        first_cause = fmt("pre-grasp to home at yaw %.0f deg: ", yaw * 180 / M_PI) + home.cause;
+    setHand(held_out);
+    const ArmPath out = planner_.plan(d, pre_out, home, mix(seed, 2));
+    v.collision_checks += out.collision_checks;
+    if (!out.ok) {
+      fail("pre-grasp to home" + at_yaw + out.cause);
       continue;
     }
-    const auto add = [&](const char* phase, int held, const std::vector<ArmQ>& qs, bool reverse) {
+    const auto add = [&](const char* phase, int held, std::vector<RobotConfig> path, bool reverse,
+                         const char* event) {
       Segment seg;
-      seg.sub_action = sub;
       seg.phase = phase;
       seg.object = object;
       seg.held = held;
-      for (size_t k = 0; k < qs.size(); ++k)
-        seg.waypoints.push_back(waypoint(base_x_m, qs[reverse ? qs.size() - 1 - k : k]));
+      seg.event = event;
+      if (reverse) std::reverse(path.begin(), path.end());
+      seg.path = std::move(path);
       v.segments.push_back(std::move(seg));
     };
-    add("to_pregrasp", held_in, in.q, false);
-    add("approach", held_in, a.line, true);
-    add("retreat", held_out, a.line, false);
-    add("to_home", held_out, home.q, false);
+    std::vector<RobotConfig>& line_in = picking ? empty_path : loaded_path;
+    std::vector<RobotConfig>& line_out = picking ? loaded_path : empty_path;
+    add("to_pregrasp", held_in, in.path, false, "");
+    add("approach", held_in, std::move(line_in), true, "");
+    if (picking) {
+      add("lift", object, std::move(lift_path), false, "");
+    } else {
+      add("lower", object, std::move(lift_path), true, "release");
+    }
+    add("retreat", held_out, std::move(line_out), false, "");
+    add("to_home", held_out, out.path, false, "");
+    if (picking) v.segments[1].event = "grasp";  // after the approach the fingers close
     v.ok = true;
     v.cause.clear();
     return v;

@@ -2,11 +2,13 @@
 //   base moves (i)/(iii): the target slide on the rail, the chassis clear of the shelf, and the
 //     arm at home collision-free at every centimetre of the way;
 //   grasp (ii): for each approach yaw, IK (Ceres) at the grasp pose and every `line_step_m` back
-//     along the approach line to a pre-grasp outside the shelf, no IK branch jump, no collision,
-//     then home -> pre-grasp planned (straight line or RRT-Connect), and the retreat and the way
-//     home checked again with the object held;
+//     along the approach line to a pre-grasp outside the shelf, no IK branch jump, no collision
+//     with the hand open at its pre-grasp opening; the same line `object.lift_m` higher with the
+//     object held, and the lift between the two; then home -> pre-grasp and pre-grasp -> home
+//     planned (straight line or RRT-Connect);
 //   place (iv): the spot inside the workspace and clear of every object by the clearance, then
-//     the same with the object held on the way in and released on the way out.
+//     the same in reverse: in holding the object on the lifted line, lower, release, out empty.
+// Every motion is checked soundly between its checked configurations (see ArmPlanner).
 // Each check returns a verdict with a cause and the motions it accepted.
 //
 // Thread rules: a FeasibilityChecker owns one mjData; use one per thread. The World it refers to
@@ -51,9 +53,13 @@ class FeasibilityChecker {
   const World& world() const { return world_; }
 
  private:
-  struct Approach;  // one yaw's line of joint configurations
-  bool solveApproach(const ObjectXY& at, double yaw, double base_x_m, Approach* out,
-                     std::string* cause, Verdict* v);
+  struct Line;  // one yaw's approach line of IK configurations
+  // IK along the approach line to `at`, lift_m above the grasp height; warm-started from `warm`
+  // (the same line at the grasp height) when given, else from the seed table with restarts.
+  bool solveLine(const ObjectXY& at, double yaw, double base_x_m, double lift_m, const Line* warm,
+                 Line* out, std::string* cause, Verdict* v);
+  // Held object and the gripper's opening for it (pre-grasp opening when empty).
+  void setHand(int held);
   Verdict handOver(const std::vector<ObjectXY>& objects, int object, const ObjectXY& at,
                    double base_x_m, uint64_t seed, bool picking);
 

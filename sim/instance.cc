@@ -36,7 +36,7 @@ bool graspableByCorridor(const SceneConfig& scene, const std::vector<ObjectXY>& 
   const ObjectXY& c = objects.at(index);
   const double r = scene.object.radius_m;
   const double w = scene.corridor.half_width_m;
-  const double finger_reach = scene.gripper.finger_half_m[2];
+  const double finger_reach = scene.corridor.tip_reach_m;
   for (double yaw : scene.corridor.yaws()) {
     const double dx = std::cos(yaw), dy = std::sin(yaw);
     // The strip runs from the object back (towards the robot) to the shelf front.

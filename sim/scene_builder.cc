@@ -20,6 +20,8 @@ std::string rgba(const std::array<float, 4>& c) {
 
 constexpr const char* kRobotCollision = "contype=\"1\" conaffinity=\"3\"";
 constexpr const char* kStaticCollision = "contype=\"2\" conaffinity=\"1\"";
+// Objects also meet the shelf and each other, so they rest on the board in a simulation.
+constexpr const char* kObjectCollision = "contype=\"2\" conaffinity=\"3\"";
 
 void writeShelf(std::ostream& x, const SceneConfig& s) {
   const ShelfConfig& sh = s.shelf;
@@ -60,36 +62,45 @@ void openLink(std::ostream& x, const SceneConfig& s, int i, const std::string& c
     << num(std::cos(0.5 * al)) << " " << num(std::sin(0.5 * al)) << " 0 0\">\n";
   x << indent << "  <joint name=\"" << armJointName(i) << "\" type=\"hinge\" axis=\"0 0 1\" "
     << "limited=\"true\" range=\"" << num(a.q_min_rad[i]) << " " << num(a.q_max_rad[i]) << "\"/>\n";
-  x << indent << "  <geom type=\"capsule\" " << kRobotCollision
-    << " material=\"panda_white\" fromto=\"" << capsule_fromto << "\" size=\"" << num(radius)
-    << "\"/>\n";
+  x << indent << "  <geom name=\"" << armLinkName(i + 1) << "_capsule\" type=\"capsule\" "
+    << kRobotCollision << " material=\"panda_white\" fromto=\"" << capsule_fromto << "\" size=\""
+    << num(radius) << "\"/>\n";
 }
 
+// One box geom in hand coordinates, spanning z from z0 to z1.
+void box(std::ostream& x, const std::string& in, const std::string& name, double cy, double hx,
+         double hy, double z0, double z1) {
+  x << in << "<geom name=\"" << name << "\" type=\"box\" " << kRobotCollision
+    << " material=\"gripper_dark\" pos=\"" << vec(0, cy, 0.5 * (z0 + z1)) << "\" size=\""
+    << vec(hx, hy, 0.5 * (z1 - z0)) << "\"/>\n";
+}
+
+// The Robotiq 2F-85 as boxes (figures in scenes/README.md): the rear housing, the linkage, and per
+// finger a knuckle and the distal phalanx with its pad. The fingers slide along hand y; each
+// finger body's origin is the pad's inner face at zero opening, so the opening is the sum of the
+// two slides.
 void writeGripper(std::ostream& x, const SceneConfig& s, const std::string& in) {
   const GripperConfig& g = s.gripper;
-  const ObjectConfig& o = s.object;
+  const double tcp = g.flange_to_tcp_m;
   // Franka's hand sits on the flange turned by -45 deg about z.
   x << in << "<body name=\"panda_hand\" pos=\"0 0 " << num(s.arm.flange_d_m) << "\" quat=\""
     << num(std::cos(-M_PI / 8)) << " 0 0 " << num(std::sin(-M_PI / 8)) << "\">\n";
-  x << in << "  <site name=\"tcp\" pos=\"0 0 " << num(g.flange_to_tcp_m) << "\" size=\"0.005\"/>\n";
-  x << in << "  <geom name=\"palm\" type=\"box\" " << kRobotCollision
-    << " material=\"gripper_dark\" pos=\"" << vec(0, 0, 0.5 * g.palm_length_m) << "\" size=\""
-    << vec(g.palm_half_m[0], g.palm_half_m[1], 0.5 * g.palm_length_m) << "\"/>\n";
-  // The carried object, held with its axis vertical (the hand x axis in a side grasp).
-  x << in << "  <geom name=\"" << kHeldGeom << "\" type=\"cylinder\" " << kRobotCollision
-    << " rgba=\"" << rgba(o.obstacle_rgba) << "\" pos=\"" << vec(0, 0, g.flange_to_tcp_m)
-    << "\" quat=\"" << num(std::cos(M_PI / 4)) << " 0 " << num(std::sin(M_PI / 4)) << " 0\" size=\""
-    << num(o.radius_m) << " " << num(0.5 * o.height_m) << "\"/>\n";
-  const double root = g.palm_length_m, tip = g.flange_to_tcp_m + g.finger_half_m[2];
+  x << in << "  <site name=\"tcp\" pos=\"0 0 " << num(tcp) << "\" size=\"0.005\"/>\n";
+  box(x, in + "  ", "gripper_housing", 0, g.housing_half_m[0], g.housing_half_m[1], 0,
+      tcp - g.linkage_from_tcp_m[1]);
+  box(x, in + "  ", "gripper_linkage", 0, g.linkage_half_m[0], g.linkage_half_m[1],
+      tcp - g.linkage_from_tcp_m[1], tcp - g.linkage_from_tcp_m[0]);
+  const double knuckle_width = g.knuckle_outer_m - 0.5 * g.stroke_m;
   for (int side = 0; side < 2; ++side) {
     const double sign = side == 0 ? 1.0 : -1.0;
-    x << in << "  <body name=\"" << (side == 0 ? "panda_leftfinger" : "panda_rightfinger")
-      << "\">\n";
+    const std::string name = side == 0 ? "left" : "right";
+    x << in << "  <body name=\"panda_" << name << "finger\">\n";
     x << in << "    <joint name=\"panda_finger_joint" << side + 1 << "\" type=\"slide\" axis=\"0 "
       << num(sign) << " 0\" limited=\"true\" range=\"0 " << num(0.5 * g.stroke_m) << "\"/>\n";
-    x << in << "    <geom type=\"box\" " << kRobotCollision << " material=\"gripper_dark\" pos=\""
-      << vec(0, sign * g.finger_half_m[1], 0.5 * (root + tip)) << "\" size=\""
-      << vec(g.finger_half_m[0], g.finger_half_m[1], 0.5 * (tip - root)) << "\"/>\n";
+    box(x, in + "    ", name + "_finger", sign * g.finger_half_m[1], g.finger_half_m[0],
+        g.finger_half_m[1], tcp - g.knuckle_from_tcp_m[1], tcp + g.fingertip_past_tcp_m);
+    box(x, in + "    ", name + "_knuckle", sign * 0.5 * knuckle_width, g.finger_half_m[0],
+        0.5 * knuckle_width, tcp - g.knuckle_from_tcp_m[1], tcp - g.knuckle_from_tcp_m[0]);
     x << in << "  </body>\n";
   }
   x << in << "</body>\n";
@@ -119,7 +130,7 @@ void writeRobot(std::ostream& x, const SceneConfig& s) {
   const auto& m = s.arm.mount_in_base_m;
   const double r = s.arm.link_radius_m;
   x << "      <body name=\"panda_link0\" pos=\"" << vec(m[0], m[1], m[2]) << "\">\n";
-  x << "        <geom type=\"cylinder\" " << kRobotCollision
+  x << "        <geom name=\"panda_link0_cylinder\" type=\"cylinder\" " << kRobotCollision
     << " material=\"panda_white\" pos=\"0 0 0.07\" size=\"" << num(r + 0.005) << " 0.07\"/>\n";
   const double d3 = s.arm.dh_d_m[2], d5 = s.arm.dh_d_m[4], a4 = s.arm.dh_a_m[3],
                a7 = s.arm.dh_a_m[6];
@@ -187,9 +198,10 @@ std::string buildSceneXml(const SceneConfig& s, const Instance& instance) {
   const double z = s.shelf.board_top_z_m + 0.5 * s.object.height_m;
   for (int i = 0; i < instance.numObjects(); ++i) {
     const ObjectXY& p = instance.objects[i];
-    x << "    <body name=\"" << objectBodyName(i) << "\" mocap=\"true\" pos=\""
-      << vec(p.x_m, p.y_m, z) << "\">\n      <geom type=\"cylinder\" " << kStaticCollision
-      << " rgba=\"" << rgba(i == 0 ? s.object.target_rgba : s.object.obstacle_rgba) << "\" size=\""
+    x << "    <body name=\"" << objectBodyName(i) << "\" pos=\"" << vec(p.x_m, p.y_m, z)
+      << "\">\n      <freejoint name=\"" << objectBodyName(i) << "_free\"/>\n      <geom name=\""
+      << objectBodyName(i) << "\" type=\"cylinder\" " << kObjectCollision << " rgba=\""
+      << rgba(i == 0 ? s.object.target_rgba : s.object.obstacle_rgba) << "\" size=\""
       << num(s.object.radius_m) << " " << num(0.5 * s.object.height_m) << "\"/>\n    </body>\n";
   }
   x << "  </worldbody>\n";
@@ -200,6 +212,15 @@ std::string buildSceneXml(const SceneConfig& s, const Instance& instance) {
     x << "    <exclude body1=\"" << armLinkName(i) << "\" body2=\"" << armLinkName(i + 2)
       << "\"/>\n";
   x << "  </contact>\n";
+  // The state a viewer or simulator opens with: base at its nominal pose, the arm at home, the
+  // gripper at its pre-grasp opening, the objects resting on the board. qpos follows the bodies:
+  // base_x, panda_joint1..7, the two fingers, then one free joint (x y z, quaternion) per object.
+  x << "  <keyframe>\n    <key name=\"home\" qpos=\"" << num(s.base.x_nominal_m);
+  for (double q : s.arm.q_home_rad) x << " " << num(q);
+  x << " " << num(0.5 * s.gripper.pregrasp_opening_m) << " "
+    << num(0.5 * s.gripper.pregrasp_opening_m);
+  for (const ObjectXY& p : instance.objects) x << "  " << vec(p.x_m, p.y_m, z) << " 1 0 0 0";
+  x << "\"/>\n  </keyframe>\n";
   x << "</mujoco>\n";
   return x.str();
 }

@@ -5,11 +5,12 @@
 // panda_rightfinger, panda_finger_joint1/2), so outside tools can drive the model.
 //
 // Collision filtering by bits: the robot (contype 1, conaffinity 3) collides with itself, the
-// shelf and the objects; shelf and objects (contype 2, conaffinity 1) never with each other,
-// since resting contacts are not collisions. Objects are mocap bodies, so one compiled model
-// serves every instance with N objects and positions live in mjData. The geom `held_object`
-// in the hand stands for the carried object; World moves whichever of the two is inactive out of
-// the scene before a collision pass.
+// shelf and the objects; the shelf (contype 2, conaffinity 1) with the robot and the objects;
+// objects (contype 2, conaffinity 3) with everything, so in a simulation they rest on the board.
+// Objects are free bodies: one compiled model serves every instance with N objects, positions
+// live in mjData (qpos). A held object is the object's own body carried in the hand: World puts
+// its geom at the grasp pose (centre at the site `tcp`, axis along the hand x) before a
+// collision pass or a render. The keyframe `home` is the start of an episode.
 #pragma once
 
 #include <string>
@@ -21,7 +22,6 @@ namespace ortamp {
 
 // Names used in the MJCF, shared with World and the tests.
 inline constexpr const char* kBaseJoint = "base_x";
-inline constexpr const char* kHeldGeom = "held_object";
 std::string armJointName(int i);    // i = 0..6 -> "panda_joint1".."panda_joint7"
 std::string armLinkName(int i);     // i = 0..7 -> "panda_link0".."panda_link7"
 std::string objectBodyName(int i);  // "object_<i>"

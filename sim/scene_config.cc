@@ -109,12 +109,32 @@ SceneConfig loadSceneConfig(const std::string& path) {
   arm.finish();
 
   Section grip(root, "gripper", path);
-  c.gripper.stroke_m = grip.positive("stroke_m");
-  c.gripper.flange_to_tcp_m = grip.positive("flange_to_tcp_m");
-  c.gripper.palm_length_m = grip.positive("palm_length_m");
-  c.gripper.palm_half_m = grip.array<3>("palm_half_m");
-  c.gripper.finger_half_m = grip.array<3>("finger_half_m");
+  GripperConfig& g = c.gripper;
+  g.stroke_m = grip.positive("stroke_m");
+  g.pregrasp_opening_m = grip.positive("pregrasp_opening_m");
+  g.flange_to_tcp_m = grip.positive("flange_to_tcp_m");
+  g.housing_half_m = grip.array<2>("housing_half_m");
+  g.linkage_from_tcp_m = grip.array<2>("linkage_from_tcp_m");
+  g.linkage_half_m = grip.array<2>("linkage_half_m");
+  g.knuckle_from_tcp_m = grip.array<2>("knuckle_from_tcp_m");
+  g.knuckle_outer_m = grip.positive("knuckle_outer_m");
+  g.finger_half_m = grip.array<2>("finger_half_m");
+  g.fingertip_past_tcp_m = grip.positive("fingertip_past_tcp_m");
   grip.finish();
+  for (double v : {g.housing_half_m[0], g.housing_half_m[1], g.linkage_half_m[0],
+                   g.linkage_half_m[1], g.finger_half_m[0], g.finger_half_m[1]})
+    if (!(v > 0)) throw UserError(grip.context() + ": half sizes must be > 0");
+  if (g.pregrasp_opening_m > g.stroke_m)
+    throw UserError(grip.context() + ": pregrasp_opening_m must be <= stroke_m");
+  if (!(0 <= g.knuckle_from_tcp_m[0] && g.knuckle_from_tcp_m[0] < g.knuckle_from_tcp_m[1] &&
+        g.knuckle_from_tcp_m[1] <= g.linkage_from_tcp_m[0] &&
+        g.linkage_from_tcp_m[0] < g.linkage_from_tcp_m[1] &&
+        g.linkage_from_tcp_m[1] < g.flange_to_tcp_m))
+    throw UserError(grip.context() +
+                    ": knuckles, linkage and housing must follow each other from the TCP back to "
+                    "the flange");
+  if (g.knuckle_outer_m < 0.5 * g.stroke_m + 2 * g.finger_half_m[1])
+    throw UserError(grip.context() + ": knuckle_outer_m must lie outside the open fingers");
 
   Section base(root, "base", path);
   c.base.size_m = base.array<3>("size_m");
@@ -145,11 +165,15 @@ SceneConfig loadSceneConfig(const std::string& path) {
   c.object.height_m = obj.positive("height_m");
   c.object.clearance_m = obj.number("clearance_m");
   c.object.grasp_height_m = obj.positive("grasp_height_m");
+  c.object.lift_m = obj.positive("lift_m");
   c.object.target_rgba = obj.array<4, float>("target_rgba");
   c.object.obstacle_rgba = obj.array<4, float>("obstacle_rgba");
   obj.finish();
   if (c.object.clearance_m < 0) throw UserError(obj.context() + ": clearance_m must be >= 0");
-  if (c.object.height_m >= c.shelf.clear_height_m)
+  if (c.object.lift_m > 0.05) throw UserError(obj.context() + ": lift_m must be <= 0.05 m");
+  if (2 * c.object.radius_m > c.gripper.pregrasp_opening_m)
+    throw UserError(path + ": objects are wider than the gripper's pre-grasp opening");
+  if (c.object.height_m + c.object.lift_m >= c.shelf.clear_height_m)
     throw UserError(path + ": objects are taller than the free height of the shelf");
 
   Section cor(root, "corridor", path);
@@ -157,6 +181,7 @@ SceneConfig loadSceneConfig(const std::string& path) {
   c.corridor.yaw_max_rad = cor.number("yaw_max_deg") * kDegToRad;
   c.corridor.yaw_step_rad = cor.positive("yaw_step_deg") * kDegToRad;
   c.corridor.half_width_m = cor.positive("half_width_m");
+  c.corridor.tip_reach_m = cor.positive("tip_reach_m");
   cor.finish();
   if (c.corridor.yaw_min_rad > c.corridor.yaw_max_rad)
     throw UserError(cor.context() + ": yaw_min_deg > yaw_max_deg");
@@ -177,8 +202,8 @@ SceneConfig loadSceneConfig(const std::string& path) {
   e.max_joint_step_rad = env.positive("max_joint_step_rad");
   e.waypoint_spacing_m = env.positive("waypoint_spacing_m");
   e.collision_tolerance_m = env.positive("collision_tolerance_m");
+  e.clearance_margin_m = env.positive("clearance_margin_m");
   e.planner_max_checks = env.integer("planner_max_checks");
-  e.planner_time_limit_s = env.positive("planner_time_limit_s");
   e.reward_success = env.number("reward_success");
   e.reward_relocation = env.number("reward_relocation");
   e.reward_fail_i = env.number("reward_fail_i");
@@ -192,6 +217,8 @@ SceneConfig loadSceneConfig(const std::string& path) {
     throw UserError(env.context() + ": base_command_min_m >= base_command_max_m");
   if (e.line_step_m > 0.01 || e.waypoint_spacing_m > 0.01)
     throw UserError(env.context() + ": line_step_m and waypoint_spacing_m must be <= 0.01 m");
+  if (e.clearance_margin_m > 0.1)
+    throw UserError(env.context() + ": clearance_margin_m must be <= 0.1 m");
   if (e.planner_max_checks < 1)
     throw UserError(env.context() + ": planner_max_checks must be >= 1");
   if (e.max_actions < 0) throw UserError(env.context() + ": max_actions must be >= 0");

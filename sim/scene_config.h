@@ -28,12 +28,28 @@ struct ArmConfig {
   double link_radius_m = 0;  // collision capsule radius of the upper links
 };
 
+// A Robotiq 2F-85 on the flange, modelled by boxes from its published model (see scenes/README.md
+// for the figures). The hand frame: z along the approach (from the flange), y the finger travel,
+// x across the fingers (vertical in a side grasp). Distances "from the TCP" are measured back
+// along -z from the TCP, the centre between the pads.
 struct GripperConfig {
-  double stroke_m = 0;                  // full opening, both fingers together (Robotiq 2F-85 class)
-  double flange_to_tcp_m = 0;           // along the flange z axis, to the centre between the pads
-  double palm_length_m = 0;             // housing from the flange to the finger roots
-  std::array<double, 3> palm_half_m{};  // x (vertical in a side grasp), y, z
-  std::array<double, 3> finger_half_m{};
+  double stroke_m = 0;            // full opening between the pads
+  double pregrasp_opening_m = 0;  // opening while approaching an object (76-80 mm for 70 mm)
+  double flange_to_tcp_m = 0;     // along the flange z axis, to the centre between the pads
+  // Rear housing: from the flange to the linkage, half sizes across (x) and along the travel (y).
+  std::array<double, 2> housing_half_m{};
+  // The linkage between housing and knuckles: [nearest, farthest] distance behind the TCP, and
+  // half sizes (x, y); y is its width at full opening.
+  std::array<double, 2> linkage_from_tcp_m{};
+  std::array<double, 2> linkage_half_m{};
+  // The knuckles, the widest part: [nearest, farthest] distance behind the TCP, and their outer
+  // face at full opening (they move in with the fingers as the gripper closes).
+  std::array<double, 2> knuckle_from_tcp_m{};
+  double knuckle_outer_m = 0;
+  // The fingers (distal phalanx and pad): half sizes (x, y); they run from the knuckles' far end
+  // to fingertip_past_tcp_m beyond the TCP.
+  std::array<double, 2> finger_half_m{};
+  double fingertip_past_tcp_m = 0;
 };
 
 struct BaseConfig {
@@ -60,6 +76,7 @@ struct ObjectConfig {
   double height_m = 0;
   double clearance_m = 0;     // minimum free gap between two objects, and object to wall
   double grasp_height_m = 0;  // above the board, where the pads close
+  double lift_m = 0;          // raised this much after the grasp (lowered before the release)
   std::array<float, 4> target_rgba{};
   std::array<float, 4> obstacle_rgba{};
 };
@@ -70,6 +87,9 @@ struct CorridorConfig {
   double yaw_max_rad = 0;   // yaw_max_deg
   double yaw_step_rad = 0;  // yaw_step_deg
   double half_width_m = 0;  // half the swept width of the open gripper
+  // How far past the object's centre the strip reaches (the finger tips of the gripper this proxy
+  // was tuned for; the instance generator's rule, kept so the stored sets stay reproducible).
+  double tip_reach_m = 0;
 
   // The approach yaws, yaw_min_rad up to yaw_max_rad in yaw_step_rad steps: the ones the corridor
   // test and the grasp checks both try.
@@ -94,8 +114,11 @@ struct EnvConfig {
   double max_joint_step_rad = 0;     // a larger jump between two line samples is an IK branch jump
   double waypoint_spacing_m = 0;     // max travel of any gripper point between trajectory waypoints
   double collision_tolerance_m = 0;  // penetration below this is a resting contact
-  int planner_max_checks = 0;        // RRT-Connect budget in collision checks (deterministic)
-  double planner_time_limit_s = 0;   // safety net; hitting it is reported in the cause
+  // How far the collision pass looks for the clearance that certifies a motion between two
+  // checked configurations (see ArmPlanner): larger skips more checks in free space, and costs
+  // more narrow-phase calls per check.
+  double clearance_margin_m = 0;
+  int planner_max_checks = 0;  // RRT-Connect budget in collision checks (no wall-clock limit)
   // Rewards (paper, Sec. 3.2.3): positive for the target, negative per rearranging action, larger
   // penalties for earlier failures, a penalty when the action count reaches M_a.
   double reward_success = 0;

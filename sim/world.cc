@@ -35,34 +35,67 @@ World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_obj
     row.objects.push_back({scene.workspaceXMin() + scene.object.radius_m,
                            scene.workspaceYMin() + scene.object.radius_m});
   model_ = compileMjcf(buildSceneXml(scene, row), "scene '" + scene.name + "'");
-  base_qpos_ = model_->jnt_qposadr[mj_name2id(model_, mjOBJ_JOINT, kBaseJoint)];
+  const mjModel* m = model_;
+  base_qpos_ = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, kBaseJoint)];
   for (int i = 0; i < 7; ++i) {
-    const int j = mj_name2id(model_, mjOBJ_JOINT, armJointName(i).c_str());
-    arm_qpos_[i] = model_->jnt_qposadr[j];
+    const int j = mj_name2id(m, mjOBJ_JOINT, armJointName(i).c_str());
+    arm_qpos_[i] = m->jnt_qposadr[j];
   }
   for (int i = 0; i < 2; ++i) {
     const std::string name = "panda_finger_joint" + std::to_string(i + 1);
-    finger_qpos_[i] = model_->jnt_qposadr[mj_name2id(model_, mjOBJ_JOINT, name.c_str())];
+    finger_qpos_[i] = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, name.c_str())];
   }
-  held_geom_ = geomId(kHeldGeom);
+  hand_body_ = bodyId("panda_hand");
+  std::vector<int> object_of_geom(m->ngeom, -1);
   for (int i = 0; i < num_objects; ++i) {
     const int b = bodyId(objectBodyName(i));
-    object_mocap_.push_back(model_->body_mocapid[b]);
-    object_geom_.push_back(model_->body_geomadr[b]);
+    object_qpos_.push_back(m->jnt_qposadr[m->body_jntadr[b]]);
+    object_geom_.push_back(m->body_geomadr[b]);
+    object_of_geom[m->body_geomadr[b]] = i;
   }
+  // Robot bodies: the subtree of `base`; gripper bodies: the subtree of `panda_hand`.
+  const int base_body = bodyId("base");
+  const auto inSubtree = [m](int b, int root) {
+    for (; b > 0; b = m->body_parentid[b])
+      if (b == root) return true;
+    return false;
+  };
+  const auto isRobot = [&](int g) { return inSubtree(m->geom_bodyid[g], base_body); };
+  const auto isGripper = [&](int g) { return inSubtree(m->geom_bodyid[g], hand_body_); };
 
   // Candidate pairs: what mj_collision's filters let through (contype/conaffinity, same weld
-  // body, parent weld body unless one is the world, explicit excludes), robot geoms only, since
-  // static geoms never collide with each other here.
-  const mjModel* m = model_;
+  // body, parent weld body unless one is the world, explicit excludes) with a robot geom in them;
+  // and for each object the pairs it has only while held (shelf, other objects), which skip the
+  // filters: a held object is part of the arm.
   const auto excluded = [m](int b1, int b2) {
     const int sig1 = ((b1 + 1) << 16) + b2 + 1, sig2 = ((b2 + 1) << 16) + b1 + 1;
     for (int i = 0; i < m->nexclude; ++i)
       if (m->exclude_signature[i] == sig1 || m->exclude_signature[i] == sig2) return true;
     return false;
   };
+  const auto addPair = [&](int g1, int g2, int object, When when) {
+    if (m->geom_type[g1] > m->geom_type[g2]) std::swap(g1, g2);
+    pairs_.push_back({g1, g2, object, when});
+  };
   for (int g1 = 0; g1 < m->ngeom; ++g1)
     for (int g2 = g1 + 1; g2 < m->ngeom; ++g2) {
+      const int o1 = object_of_geom[g1], o2 = object_of_geom[g2];
+      const int object = o1 >= 0 ? o1 : o2;
+      const int other = o1 >= 0 ? g2 : g1;
+      if (object >= 0 && !isRobot(other)) {
+        // Object against the shelf or another object: resting contacts, unless held.
+        if (m->geom_contype[other] == 0 && m->geom_conaffinity[other] == 0) continue;
+        if (o1 >= 0) addPair(g1, g2, o1, When::kWhileHeld);
+        if (o2 >= 0) addPair(g1, g2, o2, When::kWhileHeld);
+        continue;
+      }
+      if (!isRobot(g1) && !isRobot(g2)) continue;
+      if (object >= 0) {
+        // Object against a robot geom: through the filters, except that a held object meets
+        // every link, and never the gripper holding it.
+        addPair(g1, g2, object, isGripper(other) ? When::kUnlessHeld : When::kAlways);
+        continue;
+      }
       if (!((m->geom_contype[g1] & m->geom_conaffinity[g2]) ||
             (m->geom_contype[g2] & m->geom_conaffinity[g1])))
         continue;
@@ -74,17 +107,41 @@ World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_obj
            w2 == m->body_weldid[m->body_parentid[w1]]))
         continue;
       if (excluded(b1, b2)) continue;
-      if (m->geom_type[g1] <= m->geom_type[g2])
-        pairs_.emplace_back(g1, g2);
-      else
-        pairs_.emplace_back(g2, g1);
+      addPair(g1, g2, -1, When::kAlways);
     }
+
+  // Reach of each arm joint: every point distal to joint i lies within R_i of the joint's origin
+  // (on its axis), by the triangle inequality over the body offsets, plus the finger slides, plus
+  // each geom's bounding sphere; a held object counts as a sphere around the TCP.
+  std::vector<double> body_offset(m->nbody, 0.0);
+  const double held_reach = scene.gripper.flange_to_tcp_m +
+                            std::hypot(scene.object.radius_m, 0.5 * scene.object.height_m);
+  for (int i = 0; i < 7; ++i) {
+    const int root = m->jnt_bodyid[mj_name2id(m, mjOBJ_JOINT, armJointName(i).c_str())];
+    double reach = 0;
+    for (int b = 0; b < m->nbody; ++b) {
+      if (!inSubtree(b, root)) continue;
+      // Bodies come after their parents, so the parent's offset is known.
+      double off = 0;
+      if (b != root) {
+        off = body_offset[m->body_parentid[b]] + mju_norm3(m->body_pos + 3 * b);
+        for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j)
+          if (m->jnt_type[j] == mjJNT_SLIDE)
+            off += std::max(std::abs(m->jnt_range[2 * j]), std::abs(m->jnt_range[2 * j + 1]));
+      }
+      body_offset[b] = off;
+      for (int g = m->body_geomadr[b]; g >= 0 && g < m->body_geomadr[b] + m->body_geomnum[b]; ++g)
+        reach = std::max(reach, off + mju_norm3(m->geom_pos + 3 * g) + m->geom_rbound[g]);
+      if (b == hand_body_) reach = std::max(reach, off + held_reach);
+    }
+    joint_reach_m_[i] = reach;
+  }
 }
 
 World::~World() { mj_deleteModel(model_); }
 
 std::string World::pairName(int g1, int g2) const {
-  // Unnamed geoms (link capsules) are named by their body.
+  // Unnamed geoms are named by their body.
   const auto label = [&](int g) {
     if (const char* n = mj_id2name(model_, mjOBJ_GEOM, g)) return std::string(n);
     const char* body = mj_id2name(model_, mjOBJ_BODY, model_->geom_bodyid[g]);
@@ -115,31 +172,61 @@ bool outsideBox(const mjModel* m, const mjData* d, int b, const double* p, doubl
 
 }  // namespace
 
-bool World::inCollision(mjData* d, double tolerance_m, std::string* first_pair) const {
+template <typename Visit>
+void World::forEachActivePair(const mjData* d, Visit&& visit) const {
+  const int held = heldObject(d);
+  for (const Pair& p : pairs_) {
+    if (p.when == When::kUnlessHeld && p.object == held) continue;
+    if (p.when == When::kWhileHeld && p.object != held) continue;
+    if (!visit(p)) return;
+  }
+}
+
+double World::clearance(mjData* d, double margin_m, double tolerance_m,
+                        std::string* closest_pair) const {
   updatePoses(d);
   thread_local mjContact contacts[mjMAXCONPAIR];
   const mjModel* m = model_;
-  int hit = -1;
+  double closest = margin_m;
+  const Pair* closest_p = nullptr;
   // One guard for the whole pass; nothing inside has a destructor, so MuJoCo's error jump is safe.
   guardedMujocoCall([&] {
-    for (size_t k = 0; k < pairs_.size() && hit < 0; ++k) {
-      const int g1 = pairs_[k].first, g2 = pairs_[k].second;
+    forEachActivePair(d, [&](const Pair& p) {
+      const int g1 = p.g1, g2 = p.g2;
       const double* p1 = d->geom_xpos + 3 * g1;
       const double* p2 = d->geom_xpos + 3 * g2;
       const double dx = p1[0] - p2[0], dy = p1[1] - p2[1], dz = p1[2] - p2[2];
       const double r1 = m->geom_rbound[g1], r2 = m->geom_rbound[g2];
-      if (dx * dx + dy * dy + dz * dz > (r1 + r2) * (r1 + r2)) continue;
-      if (m->geom_type[g2] == mjGEOM_BOX && outsideBox(m, d, g2, p1, r1)) continue;
-      if (m->geom_type[g1] == mjGEOM_BOX && outsideBox(m, d, g1, p2, r2)) continue;
+      const double reach = r1 + r2 + closest;
+      if (dx * dx + dy * dy + dz * dz > reach * reach) return true;
+      if (m->geom_type[g2] == mjGEOM_BOX && outsideBox(m, d, g2, p1, r1 + closest)) return true;
+      if (m->geom_type[g1] == mjGEOM_BOX && outsideBox(m, d, g1, p2, r2 + closest)) return true;
       mjfCollision narrow = mjCOLLISIONFUNC[m->geom_type[g1]][m->geom_type[g2]];
-      if (!narrow) continue;
-      const int n = narrow(m, d, contacts, g1, g2, 0.0);
+      if (!narrow) return true;
+      const int n = narrow(m, d, contacts, g1, g2, closest);
       for (int i = 0; i < n; ++i)
-        if (contacts[i].dist < -tolerance_m) hit = static_cast<int>(k);
-    }
+        if (contacts[i].dist < closest) {
+          closest = contacts[i].dist;
+          closest_p = &p;
+        }
+      return closest >= -tolerance_m;
+    });
   });
-  if (hit >= 0 && first_pair) *first_pair = pairName(pairs_[hit].first, pairs_[hit].second);
-  return hit >= 0;
+  if (closest_p && closest_pair) *closest_pair = pairName(closest_p->g1, closest_p->g2);
+  return closest;
+}
+
+bool World::inCollision(mjData* d, double tolerance_m, std::string* first_pair) const {
+  // With a zero margin only penetrating contacts come back; the first deeper than the tolerance
+  // ends the pass.
+  return clearance(d, 0.0, tolerance_m, first_pair) < -tolerance_m;
+}
+
+double World::motionBound(const RobotConfig& a, const RobotConfig& b) const {
+  double bound = std::abs(b.base_x_m - a.base_x_m);
+  for (int i = 0; i < 7; ++i)
+    bound += std::abs(b.arm_q_rad[i] - a.arm_q_rad[i]) * joint_reach_m_[i];
+  return bound;
 }
 
 MjDataPtr World::makeData() const {
@@ -147,7 +234,7 @@ MjDataPtr World::makeData() const {
   if (!d) throw UserError("MuJoCo could not allocate mjData");
   setBase(d.get(), scene_.base.x_nominal_m);
   setArm(d.get(), scene_.arm.q_home_rad);
-  setGripperOpening(d.get(), scene_.gripper.stroke_m);
+  setGripperOpening(d.get(), scene_.gripper.pregrasp_opening_m);
   setHeldObject(d.get(), -1);
   return d;
 }
@@ -156,6 +243,11 @@ void World::setBase(mjData* d, double base_x_m) const { d->qpos[base_qpos_] = ba
 
 void World::setArm(mjData* d, const ArmQ& q) const {
   for (int i = 0; i < 7; ++i) d->qpos[arm_qpos_[i]] = q[i];
+}
+
+void World::setRobot(mjData* d, const RobotConfig& c) const {
+  setBase(d, c.base_x_m);
+  setArm(d, c.arm_q_rad);
 }
 
 void World::setGripperOpening(mjData* d, double opening_m) const {
@@ -168,10 +260,12 @@ void World::setObjects(mjData* d, const std::vector<ObjectXY>& objects) const {
                     std::to_string(objects.size()));
   const double z = scene_.shelf.board_top_z_m + 0.5 * scene_.object.height_m;
   for (int i = 0; i < num_objects_; ++i) {
-    double* p = d->mocap_pos + 3 * object_mocap_[i];
-    p[0] = objects[i].x_m;
-    p[1] = objects[i].y_m;
-    p[2] = z;
+    double* q = d->qpos + object_qpos_[i];
+    q[0] = objects[i].x_m;
+    q[1] = objects[i].y_m;
+    q[2] = z;
+    q[3] = 1;
+    q[4] = q[5] = q[6] = 0;
   }
 }
 
@@ -185,14 +279,22 @@ int World::heldObject(const mjData* d) const { return static_cast<int>(d->userda
 
 void World::updatePoses(mjData* d) const {
   mj_kinematics(model_, d);
-  // Whichever of the pair (object on the board, its copy in the hand) is inactive goes far below
-  // the floor, where nothing can touch it.
   const int held = heldObject(d);
-  const int hidden = held >= 0 ? object_geom_[held] : held_geom_;
-  double* p = d->geom_xpos + 3 * hidden;
-  p[0] = 0;
-  p[1] = 0;
-  p[2] = -50.0 - hidden;  // distinct spots, so two hidden geoms never meet
+  if (held < 0) return;
+  // The held object rides in the hand: centre at the TCP, its axis (geom z) along the hand x,
+  // i.e. the hand's rotation times Ry(+90 deg), whose columns are (-z_h, y_h, x_h).
+  const double* hp = d->xpos + 3 * hand_body_;
+  const double* hr = d->xmat + 9 * hand_body_;  // row-major: column k is hand axis k in the world
+  const double tcp = scene_.gripper.flange_to_tcp_m;
+  const int g = object_geom_[held];
+  double* p = d->geom_xpos + 3 * g;
+  double* r = d->geom_xmat + 9 * g;
+  for (int row = 0; row < 3; ++row) {
+    p[row] = hp[row] + tcp * hr[3 * row + 2];
+    r[3 * row + 0] = -hr[3 * row + 2];
+    r[3 * row + 1] = hr[3 * row + 1];
+    r[3 * row + 2] = hr[3 * row + 0];
+  }
 }
 
 CollisionReport World::collide(mjData* d, double tolerance_m) const {
@@ -201,12 +303,25 @@ CollisionReport World::collide(mjData* d, double tolerance_m) const {
   guardedMujocoCall([&] { mj_collision(model_, d); });
   if (d->warning[mjWARN_CONTACTFULL].number > 0)
     throw UserError("MuJoCo's contact buffer overflowed; raise nconmax in the scene");
+  const mjModel* m = model_;
+  const int held = heldObject(d);
+  const int held_geom = held >= 0 ? object_geom_[held] : -1;
+  const auto inHand = [&](int g) {
+    for (int b = m->geom_bodyid[g]; b > 0; b = m->body_parentid[b])
+      if (b == hand_body_) return true;
+    return false;
+  };
   CollisionReport r;
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& c = d->contact[i];
     if (c.dist >= -tolerance_m) continue;
+    if (held_geom >= 0 && (c.geom1 == held_geom || c.geom2 == held_geom) &&
+        inHand(c.geom1 == held_geom ? c.geom2 : c.geom1))
+      continue;  // the grip itself
     if (r.penetrating_contacts++ == 0) r.first_pair = pairName(c.geom1, c.geom2);
   }
+  // MuJoCo's parent filter hides the hand's link from a geom in the hand; a held object is not
+  // in the hand's body, so mj_collision already sees it against panda_link6.
   return r;
 }
 

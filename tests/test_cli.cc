@@ -49,8 +49,40 @@ TEST(Cli, ExportWritesAModelMuJoCoLoadsAsItIs) {
   char error[1000] = "";
   mjModel* m = mj_loadXML((dir + "/s.xml").c_str(), nullptr, error, sizeof error);
   ASSERT_NE(m, nullptr) << error;
-  EXPECT_EQ(m->nmocap, 10);
+  EXPECT_EQ(m->nmocap, 0);
   EXPECT_GE(mj_name2id(m, mjOBJ_BODY, "object_9"), 0);
+  // Objects are free bodies that meet the board; no stand-in for a held object is left over.
+  int free_joints = 0;
+  for (int j = 0; j < m->njnt; ++j) free_joints += m->jnt_type[j] == mjJNT_FREE;
+  EXPECT_EQ(free_joints, 10);
+  EXPECT_LT(mj_name2id(m, mjOBJ_GEOM, "held_object"), 0);
+  // The keyframe `home` opens the scene as an episode starts: every joint inside its range, no
+  // contact deeper than the collision tolerance, the objects resting on the board.
+  const int key = mj_name2id(m, mjOBJ_KEY, "home");
+  ASSERT_GE(key, 0);
+  mjData* d = mj_makeData(m);
+  mj_resetDataKeyframe(m, d, key);
+  mj_forward(m, d);
+  const SceneConfig scene = testing_support::defaultScene();
+  for (int j = 0; j < m->njnt; ++j) {
+    if (!m->jnt_limited[j]) continue;
+    const double q = d->qpos[m->jnt_qposadr[j]];
+    EXPECT_GE(q, m->jnt_range[2 * j] - 1e-12) << mj_id2name(m, mjOBJ_JOINT, j);
+    EXPECT_LE(q, m->jnt_range[2 * j + 1] + 1e-12) << mj_id2name(m, mjOBJ_JOINT, j);
+  }
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    EXPECT_GE(c.dist, -scene.env.collision_tolerance_m)
+        << mj_id2name(m, mjOBJ_GEOM, c.geom1) << " | " << mj_id2name(m, mjOBJ_GEOM, c.geom2);
+  }
+  for (int i = 0; i < 10; ++i) {
+    const int g = mj_name2id(m, mjOBJ_GEOM, ("object_" + std::to_string(i)).c_str());
+    ASSERT_GE(g, 0);
+    EXPECT_NEAR(d->geom_xpos[3 * g + 2] - 0.5 * scene.object.height_m, scene.shelf.board_top_z_m,
+                1e-9)
+        << "object_" << i << " stands on the board";
+  }
+  mj_deleteData(d);
   // The exported positions are the instance's.
   const InstanceSet s = readInstanceSetFile(testing_support::defaultScene(), set);
   const int b = mj_name2id(m, mjOBJ_BODY, "object_3");

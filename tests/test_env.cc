@@ -82,7 +82,8 @@ TEST_F(EnvTest, EachFailureTypeHasAScriptedCaseAndChangesNothing) {
   // (i) driving into the shelf: the command range ends past the rail.
   expectFailure(env_, relocate(1, 1.0, 0.0, 0.5, 0.8), Failure::kBaseForGrasp, "chassis");
   // (ii) the target is blocked by the obstacle in front of it.
-  expectFailure(env_, graspTarget(0.0), Failure::kGrasp, "in collision object_1");
+  expectFailure(env_, graspTarget(0.0), Failure::kGrasp,
+                "approach line at yaw 0 deg: collision object_1|");
   // (iii) grasp fine, then the base is told to drive into the shelf for relocating.
   expectFailure(env_, relocate(1, 0.0, 1.0, 0.5, 0.8), Failure::kBaseForPlace, "chassis");
   // (iv) the relocation spot is on top of the target (at (1.0, 0.05)): invert the place mapping
@@ -160,7 +161,10 @@ std::string fingerprint(const StepResult& r) {
     s.append(reinterpret_cast<const char*>(&p.y_m), sizeof(double));
   }
   for (const Segment& seg : r.info.segments)
-    for (const Waypoint& w : seg.waypoints) s.append(reinterpret_cast<const char*>(w.data()), 64);
+    for (const RobotConfig& c : seg.path) {
+      s.append(reinterpret_cast<const char*>(&c.base_x_m), sizeof(double));
+      s.append(reinterpret_cast<const char*>(c.arm_q_rad.data()), 7 * sizeof(double));
+    }
   return s;
 }
 
@@ -233,10 +237,11 @@ TEST_F(EnvTest, RecordedMotionsAreDenseAndCollisionFreeWhenReplayedInMuJoCo) {
       if (seg.sub_action == "iv" && seg.held < 0) objects[seg.object] = spot;
       world_->setObjects(d.get(), objects);
       world_->setHeldObject(d.get(), seg.held);
+      world_->setGripperOpening(
+          d.get(), seg.held >= 0 ? 2 * scene_.object.radius_m : scene_.gripper.pregrasp_opening_m);
       std::vector<Eigen::Vector3d> prev;
-      for (const Waypoint& w : seg.waypoints) {
-        world_->setBase(d.get(), w[0]);
-        world_->setArm(d.get(), {w[1], w[2], w[3], w[4], w[5], w[6], w[7]});
+      for (const RobotConfig& w : seg.path) {
+        world_->setRobot(d.get(), w);
         const CollisionReport c = world_->collide(d.get());
         ASSERT_FALSE(c.inCollision()) << seg.sub_action << " " << seg.phase << ": " << c.first_pair;
         std::vector<Eigen::Vector3d> now;

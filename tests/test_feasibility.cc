@@ -27,9 +27,12 @@ TEST(Feasibility, LoneObjectsAcrossTheBoardAreGraspableFromTheNominalBase) {
       if (!v.ok)
         failures += "(" + std::to_string(x) + ", " + std::to_string(y) + "): " + v.cause + "\n";
       if (v.ok) {
-        ASSERT_EQ(v.segments.size(), 4u);
+        ASSERT_EQ(v.segments.size(), 5u);
         EXPECT_EQ(v.segments[0].phase, "to_pregrasp");
-        EXPECT_EQ(v.segments[3].held, 0) << "the way home carries the object";
+        EXPECT_EQ(v.segments[1].event, "grasp") << "the fingers close after the approach";
+        EXPECT_EQ(v.segments[2].phase, "lift");
+        EXPECT_EQ(v.segments[2].held, 0);
+        EXPECT_EQ(v.segments[4].held, 0) << "the way home carries the object";
       }
     }
   EXPECT_EQ(ok, total) << failures;  // all 49, from the nominal base
@@ -66,15 +69,17 @@ TEST(Feasibility, BaseMovesStayOnTheRailAndClearOfTheShelf) {
       ASSERT_TRUE(v.ok) << "seed " << seed << ": " << v.cause;
       ASSERT_EQ(v.segments.size(), 1u);
       if (seed > 0) continue;  // the waypoints do not depend on the board
-      const std::vector<Waypoint>& w = v.segments[0].waypoints;
-      EXPECT_DOUBLE_EQ(w.front()[0], scene.base.x_min_m);
-      EXPECT_DOUBLE_EQ(w.back()[0], scene.base.x_max_m);
+      const std::vector<RobotConfig>& w = v.segments[0].path;
+      EXPECT_DOUBLE_EQ(w.front().base_x_m, scene.base.x_min_m);
+      EXPECT_DOUBLE_EQ(w.back().base_x_m, scene.base.x_max_m);
       for (size_t k = 0; k < w.size(); ++k) {
         if (k > 0) {
-          EXPECT_LE(w[k][0] - w[k - 1][0], scene.env.waypoint_spacing_m + 1e-12);
+          EXPECT_LE(w[k].base_x_m - w[k - 1].base_x_m, scene.env.waypoint_spacing_m + 1e-12);
         }
-        for (int i = 0; i < 7; ++i) EXPECT_EQ(w[k][i + 1], scene.arm.q_home_rad[i]);
+        for (int i = 0; i < 7; ++i) EXPECT_EQ(w[k].arm_q_rad[i], scene.arm.q_home_rad[i]);
       }
+      // Free space certifies the move with far fewer checks than waypoints.
+      EXPECT_LT(v.collision_checks, static_cast<int>(w.size()) / 2);
     }
   }
   const Instance inst = generateInstance(scene, 15, 5);

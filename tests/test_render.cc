@@ -42,7 +42,11 @@ TEST(Render, TopViewShowsTheTargetAndObstaclesAndMovesWithThem) {
   EXPECT_GT(obstacles, 4 * 30) << "four obstacles are visible";
 
   // Moving the target out of view (below the floor) removes its pixels: the image is live.
-  d->mocap_pos[2] = -5.0;  // object_0 is mocap body 0
+  {
+    const mjModel* m = world.model();
+    const int j = m->body_jntadr[world.bodyId("object_0")];
+    d->qpos[m->jnt_qposadr[j] + 2] = -5.0;  // object_0's free joint: below the floor
+  }
   const cv::Mat gone = renderer.render(d.get(), defaultCamera(scene, View::kTop));
   EXPECT_LT(countDominant(gone, kRed), target / 10);
 }

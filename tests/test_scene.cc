@@ -157,10 +157,9 @@ TEST(Scene, ObjectAtTheGripperCollidesAndHeldObjectIsNotAgainstItsOwnHand) {
   // Put the target exactly where the pads close (a free-standing object in the air would never
   // be there in an instance, but the collision pass does not care where it stands).
   const double* p = d->site_xpos + 3 * tcp;
-  d->mocap_pos[0] = p[0];
-  d->mocap_pos[1] = p[1];
-  d->mocap_pos[2] = p[2];
-  // Open, the 85 mm stroke clears the 70 mm cylinder: no contact.
+  const int free = m->jnt_qposadr[m->body_jntadr[world.bodyId("object_0")]];
+  for (int i = 0; i < 3; ++i) d->qpos[free + i] = p[i];
+  // Open at the pre-grasp opening, the gripper clears the 70 mm cylinder: no contact.
   CollisionReport r = world.collide(d.get());
   EXPECT_FALSE(r.inCollision()) << r.first_pair;
   // Closed on a free-standing object, the pads would pass through it.

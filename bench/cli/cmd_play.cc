@@ -6,6 +6,7 @@
 
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
+#include "sim/arm_kinematics.h"
 #include "sim/env.h"
 #include "sim/errors.h"
 #include "sim/json_io.h"
@@ -14,6 +15,42 @@ namespace ortamp::cli {
 namespace {
 
 using nlohmann::json;
+
+// One accepted motion for the trajectory file: its waypoints, the gripper's opening, what the
+// gripper does at its end, whether the step executed it, and the held object's pose at each
+// waypoint (so a replay in the exported scene can move the object's free body with the hand).
+json segmentJson(const Segment& s, const SceneConfig& scene, const ArmKinematics& kin) {
+  json waypoints = json::array(), held_poses = json::array();
+  for (const RobotConfig& c : s.path) {
+    json w = {c.base_x_m};
+    for (double q : c.arm_q_rad) w.push_back(q);
+    waypoints.push_back(w);
+    if (s.held < 0) continue;
+    const Eigen::Isometry3d tcp = kin.tcpPose(c.base_x_m, c.arm_q_rad);
+    Eigen::Matrix3d r;
+    r.col(0) = -tcp.linear().col(2);
+    r.col(1) = tcp.linear().col(1);
+    r.col(2) = tcp.linear().col(0);
+    const Eigen::Quaterniond q(r);
+    held_poses.push_back({tcp.translation().x(), tcp.translation().y(), tcp.translation().z(),
+                          q.w(), q.x(), q.y(), q.z()});
+  }
+  json j = {{"step", s.step},
+            {"sub_action", s.sub_action},
+            {"phase", s.phase},
+            {"object", s.object < 0 ? json(nullptr) : json(s.object)},
+            {"held", s.held < 0 ? json(nullptr) : json(s.held)},
+            {"executed", s.executed},
+            {"event", s.event.empty() ? json(nullptr) : json(s.event)},
+            {"gripper_opening_m",
+             s.held >= 0 ? 2 * scene.object.radius_m : scene.gripper.pregrasp_opening_m},
+            {"waypoints", waypoints}};
+  if (s.held >= 0) j["held_poses"] = held_poses;
+  return j;
+}
+
+}  // namespace
+namespace {
 
 double unitValue(const json& j, const std::string& key, const std::string& ctx) {
   return requireNumber(j, key, ctx);
@@ -75,6 +112,7 @@ Runner addPlayCommand(CLI::App& app) {
     const std::vector<Action> actions = readActions(o->actions);
     auto world = std::make_shared<const World>(scene, inst.numObjects());
     Env env(world);
+    const ArmKinematics kin(scene.arm, scene.gripper);
     env.setRecordMotions(!o->trajectory.empty());
     env.reset(inst, o->episode_seed);
     json segments = json::array();
@@ -111,17 +149,14 @@ Runner addPlayCommand(CLI::App& app) {
                    {"objects", objects}};
       std::printf("%s\n", line.dump().c_str());
       std::fflush(stdout);
-      for (const Segment& s : r.info.segments)
-        segments.push_back({{"step", s.step},
-                            {"sub_action", s.sub_action},
-                            {"phase", s.phase},
-                            {"object", s.object < 0 ? json(nullptr) : json(s.object)},
-                            {"held", s.held < 0 ? json(nullptr) : json(s.held)},
-                            {"waypoints", s.waypoints}});
+      for (const Segment& s : r.info.segments) segments.push_back(segmentJson(s, scene, kin));
     }
     if (!o->trajectory.empty()) {
-      const json doc = {{"format", "ortamp-trajectory/1"},
+      const json doc = {{"format", "ortamp-trajectory/2"},
                         {"waypoint_layout", "[base_x, panda_joint1..7]"},
+                        {"held_pose_layout",
+                         "[x, y, z, qw, qx, qy, qz] of the held object's body (its free joint's "
+                         "qpos): centre at the site tcp, axis along the hand x"},
                         {"instance", json::parse(instanceToJson(inst))},
                         {"segments", segments}};
       writeFileAtomically(o->trajectory, doc.dump() + "\n");

@@ -76,14 +76,13 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
     const CameraSpec camera = defaultCamera(scene, parseView(o->view));
     MjDataPtr d = world->makeData();
     std::vector<Frame> frames;
-    const auto shoot = [&](const std::vector<ObjectXY>& objects, int held, const Waypoint& w,
+    const auto shoot = [&](const std::vector<ObjectXY>& objects, int held, const RobotConfig& c,
                            const std::string& text) {
       world->setObjects(d.get(), objects);
       world->setHeldObject(d.get(), held);
-      world->setBase(d.get(), w[0]);
-      world->setArm(d.get(), {w[1], w[2], w[3], w[4], w[5], w[6], w[7]});
-      world->setGripperOpening(d.get(),
-                               held >= 0 ? 2 * scene.object.radius_m : scene.gripper.stroke_m);
+      world->setRobot(d.get(), c);
+      world->setGripperOpening(
+          d.get(), held >= 0 ? 2 * scene.object.radius_m : scene.gripper.pregrasp_opening_m);
       Frame f{renderer.render(d.get(), camera), text};
       caption(f.image, text);
       char name[64];
@@ -91,8 +90,7 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
       writePng(f.image, o->out + name);
       frames.push_back(std::move(f));
     };
-    Waypoint home{env.baseX()};
-    for (int i = 0; i < 7; ++i) home[i + 1] = scene.arm.q_home_rad[i];
+    const RobotConfig home{env.baseX(), scene.arm.q_home_rad};
     shoot(env.objects(), -1, home, "start");
     static const char* kWhat[] = {"(i) base move for grasping", "(ii) grasp",
                                   "(iii) base move for relocating", "(iv) place"};
@@ -109,7 +107,7 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
                                               : 3;
         // The pose that shows the sub-action: the end of a base move, the end of an approach.
         if (s.phase == "base_move" || s.phase == "approach")
-          shoot(before, s.phase == "approach" && k == 3 ? s.object : s.held, s.waypoints.back(),
+          shoot(before, s.phase == "approach" && k == 3 ? s.object : s.held, s.path.back(),
                 head + kWhat[k]);
       }
       if (r.info.failure != Failure::kNone)
