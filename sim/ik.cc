@@ -7,6 +7,8 @@
 #include <random>
 
 #include <ceres/ceres.h>
+#include <ceres/tiny_solver.h>
+#include <ceres/tiny_solver_autodiff_function.h>
 
 #include "sim/random.h"
 
@@ -161,7 +163,35 @@ IkResult runIk(const ArmKinematics& kin, const IkOptions& opt, Functor functor, 
   best.angle_error_rad = std::numeric_limits<double>::infinity();
   double best_score = std::numeric_limits<double>::infinity();
 
-  for (int attempt = 0; attempt <= opt.max_restarts; ++attempt) {
+  // The warm start first with Ceres' TinySolver: the same Levenberg-Marquardt on a fixed-size
+  // problem, without the general solver's setup (about 145 allocations and a timer per Solve).
+  // It has no bounds, so a result outside the joint limits is solved again below with them.
+  {
+    ceres::TinySolverAutoDiffFunction<Functor, kResiduals, kN> f(functor);
+    ceres::TinySolver<ceres::TinySolverAutoDiffFunction<Functor, kResiduals, kN>> tiny;
+    tiny.options.max_num_iterations = opt.max_iterations;
+    tiny.options.cost_threshold = 0.5 * r_stop * r_stop;
+    tiny.options.function_tolerance = 1e-8;
+    tiny.options.gradient_tolerance = 1e-12;
+    tiny.options.parameter_tolerance = 1e-10;
+    Eigen::Matrix<double, kN, 1> x = Eigen::Map<const Eigen::Matrix<double, kN, 1>>(q.data());
+    tiny.Solve(f, &x);
+    Joints qt;
+    for (int i = 0; i < kN; ++i) qt[i] = x[i];
+    if (kin.withinLimits(qt)) {
+      const Errors e = errors(functor, qt);
+      best.q_rad = qt;
+      best.position_error_m = e.position_m;
+      best.angle_error_rad = e.angle_rad;
+      best.success =
+          e.position_m <= opt.position_tolerance_m && e.angle_rad <= opt.angle_tolerance_rad;
+      best_score = e.position_m / opt.position_tolerance_m + e.angle_rad / opt.angle_tolerance_rad;
+      if (best.success || opt.max_restarts == 0) return best;
+    }
+  }
+  const bool warm_done = best_score < std::numeric_limits<double>::infinity();
+
+  for (int attempt = warm_done ? 1 : 0; attempt <= opt.max_restarts; ++attempt) {
     if (attempt > 0) {
       for (int i = 0; i < kN; ++i) {
         const double u = unitInterval(rng);

@@ -215,8 +215,9 @@ SceneConfig loadSceneConfig(const std::string& path) {
   env.finish();
   if (!(e.base_command_min_m < e.base_command_max_m))
     throw UserError(env.context() + ": base_command_min_m >= base_command_max_m");
-  if (e.line_step_m > 0.01 || e.waypoint_spacing_m > 0.01)
-    throw UserError(env.context() + ": line_step_m and waypoint_spacing_m must be <= 0.01 m");
+  if (e.line_step_m > 0.05) throw UserError(env.context() + ": line_step_m must be <= 0.05 m");
+  if (e.waypoint_spacing_m > 0.01)
+    throw UserError(env.context() + ": waypoint_spacing_m must be <= 0.01 m");
   if (e.clearance_margin_m > 0.1)
     throw UserError(env.context() + ": clearance_margin_m must be <= 0.1 m");
   if (e.planner_max_checks < 1)

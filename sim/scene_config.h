@@ -110,7 +110,9 @@ struct EnvConfig {
   double base_command_max_m = 0;
   // Pre-grasp: the gripper's finger tips stand this far in front of the shelf front.
   double pregrasp_clearance_m = 0;
-  double line_step_m = 0;            // spacing of the IK + collision checks along approach lines
+  // Spacing of the IK solutions along an approach line; the motion between two of them is
+  // certified like any other (ArmPlanner), so this sets how straight the line is, not safety.
+  double line_step_m = 0;
   double max_joint_step_rad = 0;     // a larger jump between two line samples is an IK branch jump
   double waypoint_spacing_m = 0;     // max travel of any gripper point between trajectory waypoints
   double collision_tolerance_m = 0;  // penetration below this is a resting contact
