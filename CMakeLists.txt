@@ -55,6 +55,8 @@ add_library(ortamp_sim STATIC
   sim/mujoco_guard.cc
   sim/world.cc
   sim/renderer.cc
+  sim/robot_chain.cc
+  sim/robot_urdf.cc
   sim/arm_kinematics.cc
   sim/ik.cc
   sim/grasp_seed_table.cc
@@ -66,8 +68,9 @@ ortamp_target_defaults(ortamp_sim)
 target_compile_definitions(ortamp_sim PRIVATE ORTAMP_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 target_link_libraries(ortamp_sim PUBLIC mujoco::mujoco nlohmann_json::nlohmann_json Eigen3::Eigen
   ${OpenCV_LIBS} ${OSMESA_LIBRARY} Ceres::ceres
-  ${OMPL_LIBRARIES})
+  ${OMPL_LIBRARIES} ${urdfdom_LIBRARIES})
 target_include_directories(ortamp_sim SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
+target_include_directories(ortamp_sim SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_include_directories(ortamp_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # ---- agents/ and baselines/: one source file per agent, registered by ORTAMP_REGISTER_AGENT.
@@ -93,6 +96,7 @@ add_executable(ortamp
   bench/cli/cmd_play.cc
   bench/cli/cmd_bench.cc
   bench/cli/cmd_render_episode.cc
+  bench/cli/cmd_urdf.cc
 )
 ortamp_target_defaults(ortamp)
 target_link_libraries(ortamp PRIVATE ortamp_bench ortamp_agents CLI11::CLI11)
@@ -116,6 +120,7 @@ function(ortamp_test name)
 endfunction()
 
 ortamp_test(test_scene)
+ortamp_test(test_urdf)
 ortamp_test(test_instance)
 ortamp_test(test_render)
 ortamp_test(test_cli)

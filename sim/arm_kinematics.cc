@@ -2,18 +2,10 @@
 
 #include <algorithm>
 
+#include "sim/scene_builder.h"
+
 namespace ortamp {
 namespace {
-
-// cos(pi/2) is 6e-17 in double; snapping it to 0 makes the q = 0 pose come out exact, which keeps
-// the published DH numbers (0.088, 0, 0.926) reproducible bit for bit.
-double snap(double v) {
-  constexpr double kEps = 1e-12;
-  if (std::abs(v) < kEps) return 0.0;
-  if (std::abs(v - 1.0) < kEps) return 1.0;
-  if (std::abs(v + 1.0) < kEps) return -1.0;
-  return v;
-}
 
 Eigen::Isometry3d toIsometry(const Eigen::Vector3d& p, const Eigen::Matrix3d& R) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -24,19 +16,68 @@ Eigen::Isometry3d toIsometry(const Eigen::Vector3d& p, const Eigen::Matrix3d& R)
 
 }  // namespace
 
-ArmKinematics::ArmKinematics(const ArmConfig& arm, const GripperConfig& gripper)
-    : a_(arm.dh_a_m),
-      d_(arm.dh_d_m),
-      flange_d_(arm.flange_d_m),
-      tcp_offset_(gripper.flange_to_tcp_m),
-      mount_(arm.mount_in_base_m),
-      q_min_(arm.q_min_rad),
-      q_max_(arm.q_max_rad) {
-  for (int i = 0; i < kNumJoints; ++i) {
-    ca_[i] = snap(std::cos(arm.dh_alpha_rad[i]));
-    sa_[i] = snap(std::sin(arm.dh_alpha_rad[i]));
+ArmKinematics::Step ArmKinematics::makeStep(const Eigen::Matrix3d& M, const Eigen::Vector3d& t) {
+  Step s;
+  for (int m = 0; m < 3; ++m) {
+    if (t[m] == 0.0) continue;
+    s.offset.axis[s.offset.n] = m;
+    s.offset.value[s.offset.n] = t[m];
+    ++s.offset.n;
   }
+  for (int c = 0; c < 3; ++c) {
+    Column& col = s.rotation.col[c];
+    for (int m = 0; m < 3; ++m) {
+      if (M(m, c) == 0.0) continue;
+      col.row[col.n] = m;
+      col.coef[col.n] = M(m, c);
+      ++col.n;
+    }
+    col.uniform = true;
+    for (int m = 1; m < col.n; ++m)
+      col.uniform = col.uniform && std::abs(col.coef[m]) == std::abs(col.coef[0]);
+    if (col.uniform) {
+      col.scale = std::abs(col.coef[0]);
+      for (int m = 0; m < col.n; ++m) col.coef[m] = col.coef[m] > 0 ? 1.0 : -1.0;
+    }
+  }
+  return s;
 }
+
+ArmKinematics::ArmKinematics(const RobotChain& chain) {
+  const int base = chain.base_joint;
+  const int link0 = chain.jointToLink(armLinkName(0));
+  const int last_arm = chain.arm_joints[kNumJoints - 1];
+  const int flange = chain.jointToLink(kFlangeLink);
+  const int hand = chain.jointToLink(kHandLink);
+  const int end = static_cast<int>(chain.joints.size());
+
+  // link0 = (root .. base_x origin) * Trans(axis * x) * (base .. panda_link0).
+  const FixedTransform to_rail = composeOrigins(chain, 0, base + 1);
+  const FixedTransform rail_to_link0 = composeOrigins(chain, base + 1, link0 + 1);
+  const Eigen::Vector3d offset = to_rail.translation + to_rail.rotation * rail_to_link0.translation;
+  const Eigen::Vector3d axis = to_rail.rotation * chain.baseJoint().axis;
+  link0_rotation_ = snapRotation(to_rail.rotation * rail_to_link0.rotation);
+  for (int k = 0; k < 3; ++k) {
+    link0_offset_[k] = offset[k];
+    base_axis_[k] = axis[k];
+  }
+  for (int i = 0; i < kNumJoints; ++i) {
+    const ChainJoint& j = chain.armJoint(i);
+    joint_steps_[i] = makeStep(j.rotation, j.translation);
+    q_min_[i] = j.lower;
+    q_max_[i] = j.upper;
+  }
+  const FixedTransform to_flange = composeOrigins(chain, last_arm + 1, flange + 1);
+  const FixedTransform to_tcp = composeOrigins(chain, last_arm + 1, end);
+  const FixedTransform hand_to_tcp = composeOrigins(chain, hand + 1, end);
+  flange_step_ = makeStep(to_flange.rotation, to_flange.translation);
+  tcp_step_ = makeStep(to_tcp.rotation, to_tcp.translation);
+  const Eigen::Matrix3d back = hand_to_tcp.rotation.transpose();
+  tcp_to_hand_step_ = makeStep(back, -(back * hand_to_tcp.translation));
+}
+
+ArmKinematics::ArmKinematics(const ArmConfig& arm, const GripperConfig& gripper)
+    : ArmKinematics(robotChainFromDh(arm, gripper, BaseConfig{})) {}
 
 Eigen::Isometry3d ArmKinematics::linkPose(double base_x_m, const Joints& q, int i) const {
   Eigen::Vector3d p;
@@ -49,14 +90,16 @@ Eigen::Isometry3d ArmKinematics::flangePose(double base_x_m, const Joints& q) co
   Eigen::Vector3d p;
   Eigen::Matrix3d R;
   linkFrameT(base_x_m, q.data(), kNumJoints, p, R);
-  p += flange_d_ * R.col(2);
+  applyStep(flange_step_, p, R);
   return toIsometry(p, R);
 }
 
 Eigen::Isometry3d ArmKinematics::handPose(double base_x_m, const Joints& q) const {
-  Eigen::Isometry3d T = tcpPose(base_x_m, q);
-  T.translation() -= tcp_offset_ * T.linear().col(2);
-  return T;
+  Eigen::Vector3d p;
+  Eigen::Matrix3d R;
+  tcpFrameT(base_x_m, q.data(), p, R);
+  applyStep(tcp_to_hand_step_, p, R);
+  return toIsometry(p, R);
 }
 
 Eigen::Isometry3d ArmKinematics::tcpPose(double base_x_m, const Joints& q) const {

@@ -1,17 +1,22 @@
-// Forward kinematics of the Panda arm on the mobile base (modified DH, Craig's convention).
+// Forward kinematics of the Panda arm on the mobile base, from the robot's kinematic chain
+// (sim/robot_chain.h: parsed from the URDF, or made from the modified DH parameters).
 //
-// Frames: the mobile base frame sits at world (base_x, 0, 0) with axes aligned to the world;
-// panda_link0 is translated by ArmConfig::mount_in_base_m from it. Link i (1..7) follows from
-// link i-1 by Rx(alpha_i) Tx(a_i) Rz(q_i) Tz(d_i); the flange is link7 * Tz(flange_d); the hand is
-// flange * Rz(-pi/4) (Franka's convention: fingers open along hand y, hand z is the approach);
-// the TCP is hand * Tz(flange_to_tcp_m).
+// Frames: the base slides along its rail (joint base_x; world x for the project's robot) and
+// carries panda_link0; link i (1..7) follows from link i-1 by the joint's fixed origin (R_i, t_i)
+// and Rz(q_i); the flange (panda_link8), the hand (panda_hand: Franka's convention, fingers open
+// along hand y, hand z is the approach) and the TCP (panda_hand_tcp) follow link 7 by fixed
+// joints. With the project's URDF, R_i = Rx(alpha_i) and t_i = (a_i, -d_i sin alpha_i,
+// d_i cos alpha_i): Craig's Rx(alpha) Tx(a) Rz(q) Tz(d).
 //
 // Thread safety: an ArmKinematics is immutable after construction; every method is const, touches
 // no shared state and allocates nothing, so any number of threads may call it concurrently.
 //
 // This header deliberately includes only Eigen. The templated chain (tcpFrameT, linkFrameT) works
-// with any scalar that supports +, -, * and ADL cos/sin (double, ceres::Jet), so an IK cost can
-// autodiff it without this header depending on Ceres.
+// with any scalar that supports +, -, *, * double and ADL cos/sin (double, ceres::Jet), so an IK
+// cost can autodiff it without this header depending on Ceres. The constant origins are applied
+// as precomputed column recipes: a zero entry costs nothing and a +-1 a copy, so the Panda's
+// 90-degree twists cost no multiplications, and the values equal those of the closed-form DH chain
+// bit for bit (entries snapped as in sim/robot_chain.h).
 #pragma once
 
 #include <array>
@@ -20,6 +25,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "sim/robot_chain.h"
 #include "sim/scene_config.h"
 
 namespace ortamp {
@@ -29,16 +35,19 @@ class ArmKinematics {
   static constexpr int kNumJoints = 7;
   using Joints = std::array<double, kNumJoints>;
 
+  // From a chain that passed the URDF parser's checks (parseRobotUrdf, robotChainFromDh).
+  explicit ArmKinematics(const RobotChain& chain);
+  // The chain of robotChainFromDh(arm, gripper, {}): the one the generated URDF parses to.
   ArmKinematics(const ArmConfig& arm, const GripperConfig& gripper);
 
   // World pose of link frame i: 0 = panda_link0, 1..7 = panda_link1..panda_link7.
   // i outside [0, 7] is clamped.
   Eigen::Isometry3d linkPose(double base_x_m, const Joints& q, int i) const;
-  // World pose of the flange (link7 * Tz(flange_d)).
+  // World pose of the flange (panda_link8).
   Eigen::Isometry3d flangePose(double base_x_m, const Joints& q) const;
-  // World pose of the hand (flange * Rz(-pi/4)).
+  // World pose of the hand (panda_hand).
   Eigen::Isometry3d handPose(double base_x_m, const Joints& q) const;
-  // World pose of the tool centre point (hand * Tz(flange_to_tcp)); its axes are the hand's.
+  // World pose of the tool centre point (panda_hand_tcp).
   Eigen::Isometry3d tcpPose(double base_x_m, const Joints& q) const;
 
   // True when every joint lies in [q_min, q_max] (inclusive).
@@ -52,23 +61,25 @@ class ArmKinematics {
   template <typename T>
   void linkFrameT(double base_x_m, const T* q, int i, Eigen::Matrix<T, 3, 1>& p,
                   Eigen::Matrix<T, 3, 3>& R) const {
-    p = Eigen::Matrix<T, 3, 1>(T(base_x_m + mount_[0]), T(mount_[1]), T(mount_[2]));
-    R.setIdentity();
+    for (int k = 0; k < 3; ++k) {
+      p[k] = T(link0_offset_[k] + base_axis_[k] * base_x_m);
+      for (int m = 0; m < 3; ++m) R(k, m) = T(link0_rotation_(k, m));
+    }
+    Eigen::Matrix<T, 3, 3> A;
     for (int j = 0; j < i; ++j) {
       using std::cos;
       using std::sin;
       const T cq = cos(q[j]);
       const T sq = sin(q[j]);
-      // R_j = R_{j-1} Rx(alpha) Rz(q), expanded by columns: the alpha part is constant, so the
-      // trigonometry of q is all that depends on T.
-      const Eigen::Matrix<T, 3, 1> c0 = R.col(0);
-      const Eigen::Matrix<T, 3, 1> u = T(ca_[j]) * R.col(1) + T(sa_[j]) * R.col(2);
-      const Eigen::Matrix<T, 3, 1> z = T(ca_[j]) * R.col(2) - T(sa_[j]) * R.col(1);
-      // The offset Rx(alpha) (a, 0, 0) + Rx(alpha) Rz(q) (0, 0, d) = a x_{j-1} + d z_j.
-      p += T(a_[j]) * c0 + T(d_[j]) * z;
-      R.col(0) = cq * c0 + sq * u;
-      R.col(1) = cq * u - sq * c0;
-      R.col(2) = z;
+      // The origin (R_j, t_j) in the parent frame, then Rz(q) expanded by columns: the origin
+      // part is constant, so the trigonometry of q is all that multiplies two T's.
+      addOffset(joint_steps_[j].offset, R, p);
+      rotate(joint_steps_[j].rotation, R, A);
+      for (int k = 0; k < 3; ++k) {
+        R(k, 0) = cq * A(k, 0) + sq * A(k, 1);
+        R(k, 1) = cq * A(k, 1) - sq * A(k, 0);
+        R(k, 2) = A(k, 2);
+      }
     }
   }
 
@@ -77,23 +88,90 @@ class ArmKinematics {
   void tcpFrameT(double base_x_m, const T* q, Eigen::Matrix<T, 3, 1>& p,
                  Eigen::Matrix<T, 3, 3>& R) const {
     linkFrameT(base_x_m, q, kNumJoints, p, R);
-    p += T(flange_d_ + tcp_offset_) * R.col(2);
-    // Rz(-pi/4): x_h = (x7 - y7) / sqrt 2, y_h = (x7 + y7) / sqrt 2.
-    const T h(0.70710678118654752440);
-    const Eigen::Matrix<T, 3, 1> x7 = R.col(0);
-    const Eigen::Matrix<T, 3, 1> y7 = R.col(1);
-    R.col(0) = h * (x7 - y7);
-    R.col(1) = h * (x7 + y7);
+    applyStep(tcp_step_, p, R);
   }
 
  private:
-  std::array<double, kNumJoints> a_{};
-  std::array<double, kNumJoints> d_{};
-  std::array<double, kNumJoints> ca_{};  // cos(alpha), snapped to exact 0 / +-1 where it is one
-  std::array<double, kNumJoints> sa_{};  // sin(alpha), likewise
-  double flange_d_ = 0.0;
-  double tcp_offset_ = 0.0;
-  std::array<double, 3> mount_{};
+  // One column of A = R M for a constant rotation M: the n nonzero entries of M's column, in
+  // row order. When they are all of one magnitude (`uniform`), coef holds their signs and the
+  // column is scale * (+-R.col(row[0]) +- ...), the form a hand-written chain uses.
+  struct Column {
+    int n = 0;
+    std::array<int, 3> row{};
+    std::array<double, 3> coef{};
+    bool uniform = false;
+    double scale = 1.0;
+  };
+  struct Rotation {
+    std::array<Column, 3> col;
+  };
+  // R t for a constant t: its n nonzero components.
+  struct Offset {
+    int n = 0;
+    std::array<int, 3> axis{};
+    std::array<double, 3> value{};
+  };
+  // A fixed transform (M, t) applied to a frame (p, R): p += R t, R = R M.
+  struct Step {
+    Offset offset;
+    Rotation rotation;
+  };
+  static Step makeStep(const Eigen::Matrix3d& M, const Eigen::Vector3d& t);
+
+  template <typename T>
+  static void addOffset(const Offset& o, const Eigen::Matrix<T, 3, 3>& R,
+                        Eigen::Matrix<T, 3, 1>& p) {
+    if (o.n == 0) return;
+    for (int k = 0; k < 3; ++k) {
+      T s = o.value[0] * R(k, o.axis[0]);
+      for (int m = 1; m < o.n; ++m) s += o.value[m] * R(k, o.axis[m]);
+      p[k] += s;
+    }
+  }
+
+  template <typename T>
+  static void rotate(const Rotation& M, const Eigen::Matrix<T, 3, 3>& R,
+                     Eigen::Matrix<T, 3, 3>& A) {
+    for (int c = 0; c < 3; ++c) {
+      const Column& col = M.col[c];
+      if (col.uniform) {
+        for (int k = 0; k < 3; ++k) {
+          T s = col.coef[0] > 0 ? R(k, col.row[0]) : T(-R(k, col.row[0]));
+          for (int m = 1; m < col.n; ++m) {
+            if (col.coef[m] > 0)
+              s += R(k, col.row[m]);
+            else
+              s -= R(k, col.row[m]);
+          }
+          if (col.scale != 1.0) s *= col.scale;
+          A(k, c) = s;
+        }
+      } else {
+        for (int k = 0; k < 3; ++k) {
+          T s = col.coef[0] * R(k, col.row[0]);
+          for (int m = 1; m < col.n; ++m) s += col.coef[m] * R(k, col.row[m]);
+          A(k, c) = s;
+        }
+      }
+    }
+  }
+
+  template <typename T>
+  static void applyStep(const Step& step, Eigen::Matrix<T, 3, 1>& p, Eigen::Matrix<T, 3, 3>& R) {
+    addOffset(step.offset, R, p);
+    Eigen::Matrix<T, 3, 3> A;
+    rotate(step.rotation, R, A);
+    R = A;
+  }
+
+  // panda_link0 in the world at base_x: rotation, and position offset + axis * base_x.
+  Eigen::Matrix3d link0_rotation_ = Eigen::Matrix3d::Identity();
+  std::array<double, 3> link0_offset_{};
+  std::array<double, 3> base_axis_{};
+  std::array<Step, kNumJoints> joint_steps_{};  // origins of panda_joint1..7
+  Step flange_step_;                            // link 7 -> flange
+  Step tcp_step_;                               // link 7 -> TCP
+  Step tcp_to_hand_step_;                       // TCP -> hand (the inverse of hand -> TCP)
   Joints q_min_{};
   Joints q_max_{};
 };

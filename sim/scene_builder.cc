@@ -4,6 +4,10 @@
 #include <cstdio>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
+#include "sim/robot_urdf.h"
+
 namespace ortamp {
 namespace {
 
@@ -49,17 +53,16 @@ void writeShelf(std::ostream& x, const SceneConfig& s) {
   x << "    </body>\n";
 }
 
-// One Panda link: the body in modified DH, its hinge, and a collision capsule.
-void openLink(std::ostream& x, const SceneConfig& s, int i, const std::string& capsule_fromto,
+// One Panda link: the body at its joint's origin in the chain, its hinge, and a collision capsule.
+void openLink(std::ostream& x, const RobotChain& chain, int i, const std::string& capsule_fromto,
               double radius, const std::string& indent) {
-  const ArmConfig& a = s.arm;
-  const double al = a.dh_alpha_rad[i], d = a.dh_d_m[i];
-  // Rx(alpha) Tx(a) Tz(d) (Rz(q) commutes with Tz(d)): the origin, then the orientation.
-  x << indent << "<body name=\"" << armLinkName(i + 1) << "\" pos=\""
-    << vec(a.dh_a_m[i], -d * std::sin(al), d * std::cos(al)) << "\" quat=\""
-    << num(std::cos(0.5 * al)) << " " << num(std::sin(0.5 * al)) << " 0 0\">\n";
-  x << indent << "  <joint name=\"" << armJointName(i) << "\" type=\"hinge\" axis=\"0 0 1\" "
-    << "limited=\"true\" range=\"" << num(a.q_min_rad[i]) << " " << num(a.q_max_rad[i]) << "\"/>\n";
+  const ChainJoint& j = chain.armJoint(i);
+  const Eigen::Quaterniond q(j.rotation);
+  x << indent << "<body name=\"" << j.child_link << "\" pos=\""
+    << vec(j.translation.x(), j.translation.y(), j.translation.z()) << "\" quat=\"" << num(q.w())
+    << " " << num(q.x()) << " " << num(q.y()) << " " << num(q.z()) << "\">\n";
+  x << indent << "  <joint name=\"" << j.name << "\" type=\"hinge\" axis=\"0 0 1\" "
+    << "limited=\"true\" range=\"" << num(j.lower) << " " << num(j.upper) << "\"/>\n";
   x << indent << "  <geom type=\"capsule\" " << kRobotCollision
     << " material=\"panda_white\" fromto=\"" << capsule_fromto << "\" size=\"" << num(radius)
     << "\"/>\n";
@@ -96,14 +99,17 @@ void writeGripper(std::ostream& x, const SceneConfig& s, const std::string& in) 
 }
 
 void writeRobot(std::ostream& x, const SceneConfig& s) {
+  // The arm's bodies, the base's rail and the mount come from the robot's URDF.
+  const RobotChain chain = robotChain(s);
+  const ChainJoint& rail = chain.baseJoint();
   const BaseConfig& b = s.base;
   const double L = b.size_m[0], W = b.size_m[1], H = b.size_m[2], rw = b.wheel_radius_m;
   const double wheel_half_width = 0.05;
   const double chassis_bottom = 0.8 * rw;
   x << "    <body name=\"base\" pos=\"0 0 0\">\n";
-  x << "      <joint name=\"" << kBaseJoint
-    << "\" type=\"slide\" axis=\"1 0 0\" limited=\"true\" range=\"" << num(b.x_min_m) << " "
-    << num(b.x_max_m) << "\"/>\n";
+  x << "      <joint name=\"" << rail.name << "\" type=\"slide\" axis=\""
+    << vec(rail.axis.x(), rail.axis.y(), rail.axis.z()) << "\" limited=\"true\" range=\""
+    << num(rail.lower) << " " << num(rail.upper) << "\"/>\n";
   x << "      <geom name=\"chassis\" type=\"box\" " << kRobotCollision
     << " material=\"husky_yellow\" pos=\"" << vec(0, 0, 0.5 * (chassis_bottom + H)) << "\" size=\""
     << vec(0.5 * L, 0.5 * W - 2 * wheel_half_width, 0.5 * (H - chassis_bottom)) << "\"/>\n";
@@ -116,28 +122,38 @@ void writeRobot(std::ostream& x, const SceneConfig& s) {
       << num(std::sin(M_PI / 4)) << " 0 0\" size=\"" << num(rw) << " " << num(wheel_half_width)
       << "\"/>\n";
   }
-  const auto& m = s.arm.mount_in_base_m;
+  const FixedTransform mount =
+      composeOrigins(chain, chain.base_joint + 1, chain.jointToLink(armLinkName(0)) + 1);
+  const Eigen::Quaterniond mq(mount.rotation);
   const double r = s.arm.link_radius_m;
-  x << "      <body name=\"panda_link0\" pos=\"" << vec(m[0], m[1], m[2]) << "\">\n";
+  x << "      <body name=\"" << armLinkName(0) << "\" pos=\""
+    << vec(mount.translation.x(), mount.translation.y(), mount.translation.z()) << "\"";
+  if (!mount.rotation.isIdentity(0))
+    x << " quat=\"" << num(mq.w()) << " " << num(mq.x()) << " " << num(mq.y()) << " " << num(mq.z())
+      << "\"";
+  x << ">\n";
   x << "        <geom type=\"cylinder\" " << kRobotCollision
     << " material=\"panda_white\" pos=\"0 0 0.07\" size=\"" << num(r + 0.005) << " 0.07\"/>\n";
-  const double d3 = s.arm.dh_d_m[2], d5 = s.arm.dh_d_m[4], a4 = s.arm.dh_a_m[3],
-               a7 = s.arm.dh_a_m[6];
-  // Capsules that follow the links, kept short of the next joint so neighbours do not overlap.
+  // Capsules that follow the links toward the next joints' origins (Panda's link lengths: joint 3
+  // at (0, -d3, 0) in link 2, joint 5 at (a5, d5, 0) in link 4, joint 7 at (a7, 0, 0) in link 6),
+  // kept short of the next joint so neighbours do not overlap.
+  const Eigen::Vector3d t3 = chain.armJoint(2).translation, t5 = chain.armJoint(4).translation,
+                        t7 = chain.armJoint(6).translation;
   std::string in = "        ";
-  openLink(x, s, 0, vec(0, 0, -0.19) + " " + vec(0, 0, 0), r, in);
+  openLink(x, chain, 0, vec(0, 0, -0.19) + " " + vec(0, 0, 0), r, in);
   in += "  ";
-  openLink(x, s, 1, vec(0, 0, 0) + " " + vec(0, -0.62 * d3, 0), r, in);
+  openLink(x, chain, 1, vec(0, 0, 0) + " " + vec(0.62 * t3.x(), 0.62 * t3.y(), 0.62 * t3.z()), r,
+           in);
   in += "  ";
-  openLink(x, s, 2, vec(0, 0, -0.12) + " " + vec(0, 0, 0), r, in);
+  openLink(x, chain, 2, vec(0, 0, -0.12) + " " + vec(0, 0, 0), r, in);
   in += "  ";
-  openLink(x, s, 3, vec(0, 0, 0) + " " + vec(-a4, 0.26 * d5, 0), r, in);
+  openLink(x, chain, 3, vec(0, 0, 0) + " " + vec(t5.x(), 0.26 * t5.y(), 0), r, in);
   in += "  ";
-  openLink(x, s, 4, vec(0, 0, -0.68 * d5) + " " + vec(0, 0, -0.05), 0.9 * r, in);
+  openLink(x, chain, 4, vec(0, 0, -0.68 * t5.y()) + " " + vec(0, 0, -0.05), 0.9 * r, in);
   in += "  ";
-  openLink(x, s, 5, vec(0, 0, 0) + " " + vec(a7, 0, 0), 0.9 * r, in);
+  openLink(x, chain, 5, vec(0, 0, 0) + " " + vec(t7.x(), t7.y(), t7.z()), 0.9 * r, in);
   in += "  ";
-  openLink(x, s, 6, vec(0, 0, -0.04) + " " + vec(0, 0, 0.06), 0.8 * r, in);
+  openLink(x, chain, 6, vec(0, 0, -0.04) + " " + vec(0, 0, 0.06), 0.8 * r, in);
   writeGripper(x, s, in + "  ");
   for (int i = 6; i >= 0; --i) {
     x << in << "</body>\n";

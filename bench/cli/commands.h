@@ -16,5 +16,6 @@ Runner addPlayCommand(CLI::App& app);
 Runner addAgentsCommand(CLI::App& app);
 Runner addBenchCommand(CLI::App& app);
 Runner addRenderEpisodeCommand(CLI::App& app);
+Runner addUrdfCommand(CLI::App& app);
 
 }  // namespace ortamp::cli

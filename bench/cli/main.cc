@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   add(ortamp::cli::addBenchCommand, "bench", "run agents on the fixed instances; Table 1 and 2");
   add(ortamp::cli::addRenderEpisodeCommand, "render-episode",
       "render an agent's episode, one PNG per sub-action and a contact sheet");
+  add(ortamp::cli::addUrdfCommand, "urdf", "write the robot's URDF from the scene configuration");
   // CLI11 only says "a subcommand is required" for a mistyped one; name it instead.
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
