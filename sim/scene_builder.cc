@@ -22,6 +22,13 @@ std::string rgba(const std::array<float, 4>& c) {
   return num(c[0]) + " " + num(c[1]) + " " + num(c[2]) + " " + num(c[3]);
 }
 
+// ` quat="w x y z"` of a rotation, or nothing for the identity.
+std::string quatAttribute(const Eigen::Matrix3d& r) {
+  if (r == Eigen::Matrix3d::Identity()) return "";
+  const Eigen::Quaterniond q(r);
+  return " quat=\"" + num(q.w()) + " " + num(q.x()) + " " + num(q.y()) + " " + num(q.z()) + "\"";
+}
+
 constexpr const char* kRobotCollision = "contype=\"1\" conaffinity=\"3\"";
 constexpr const char* kStaticCollision = "contype=\"2\" conaffinity=\"1\"";
 
@@ -106,7 +113,11 @@ void writeRobot(std::ostream& x, const SceneConfig& s) {
   const double L = b.size_m[0], W = b.size_m[1], H = b.size_m[2], rw = b.wheel_radius_m;
   const double wheel_half_width = 0.05;
   const double chassis_bottom = 0.8 * rw;
-  x << "    <body name=\"base\" pos=\"0 0 0\">\n";
+  // The rail's frame (the joints from the root link up to and including base_x's origin).
+  const FixedTransform to_rail = composeOrigins(chain, 0, chain.base_joint + 1);
+  x << "    <body name=\"base\" pos=\""
+    << vec(to_rail.translation.x(), to_rail.translation.y(), to_rail.translation.z()) << "\""
+    << quatAttribute(to_rail.rotation) << ">\n";
   x << "      <joint name=\"" << rail.name << "\" type=\"slide\" axis=\""
     << vec(rail.axis.x(), rail.axis.y(), rail.axis.z()) << "\" limited=\"true\" range=\""
     << num(rail.lower) << " " << num(rail.upper) << "\"/>\n";
@@ -124,14 +135,10 @@ void writeRobot(std::ostream& x, const SceneConfig& s) {
   }
   const FixedTransform mount =
       composeOrigins(chain, chain.base_joint + 1, chain.jointToLink(armLinkName(0)) + 1);
-  const Eigen::Quaterniond mq(mount.rotation);
   const double r = s.arm.link_radius_m;
   x << "      <body name=\"" << armLinkName(0) << "\" pos=\""
-    << vec(mount.translation.x(), mount.translation.y(), mount.translation.z()) << "\"";
-  if (!mount.rotation.isIdentity(0))
-    x << " quat=\"" << num(mq.w()) << " " << num(mq.x()) << " " << num(mq.y()) << " " << num(mq.z())
-      << "\"";
-  x << ">\n";
+    << vec(mount.translation.x(), mount.translation.y(), mount.translation.z()) << "\""
+    << quatAttribute(mount.rotation) << ">\n";
   x << "        <geom type=\"cylinder\" " << kRobotCollision
     << " material=\"panda_white\" pos=\"0 0 0.07\" size=\"" << num(r + 0.005) << " 0.07\"/>\n";
   // Capsules that follow the links toward the next joints' origins (Panda's link lengths: joint 3
