@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "sim/robot_urdf.h"
+
 namespace ortamp {
 namespace {
 
@@ -51,11 +53,13 @@ struct FeasibilityChecker::Line {
   std::vector<RobotConfig> points;
 };
 
+// The kinematics come from the robot's URDF (written from the scene and parsed by urdfdom), the
+// same chain the MJCF's arm is built from.
 FeasibilityChecker::FeasibilityChecker(const World& world)
     : world_(world),
-      kin_(world.scene().arm, world.scene().gripper),
-      ik_(world.scene().arm, world.scene().gripper, graspIkOptions()),
-      line_ik_(world.scene().arm, world.scene().gripper, lineIkOptions()),
+      kin_(robotChain(world.scene())),
+      ik_(robotChain(world.scene()), graspIkOptions()),
+      line_ik_(robotChain(world.scene()), lineIkOptions()),
       planner_(world, kin_),
       data_(world.makeData()) {
   yaws_ = world.scene().corridor.yaws();

@@ -46,6 +46,9 @@ struct IkResult {
 class PandaIk {
  public:
   PandaIk(const ArmConfig& arm, const GripperConfig& gripper, IkOptions options = {});
+  // From the kinematic chain parsed from the robot's URDF (robotChain(scene)).
+  explicit PandaIk(const RobotChain& chain, IkOptions options = {})
+      : kin_(chain), options_(options) {}
 
   // Side grasp at base_x_m (the slide of the mobile base), warm-started from q_seed (clamped to
   // the limits), then from up to options.max_restarts random in-limit configurations.
