@@ -63,6 +63,7 @@ add_library(ortamp_sim STATIC
   sim/arm_planner.cc
   sim/feasibility.cc
   sim/env.cc
+  sim/scene_calibration.cc
 )
 ortamp_target_defaults(ortamp_sim)
 target_compile_definitions(ortamp_sim PRIVATE ORTAMP_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
@@ -97,6 +98,7 @@ add_executable(ortamp
   bench/cli/cmd_bench.cc
   bench/cli/cmd_render_episode.cc
   bench/cli/cmd_urdf.cc
+  bench/cli/cmd_calibrate.cc
 )
 ortamp_target_defaults(ortamp)
 target_link_libraries(ortamp PRIVATE ortamp_bench ortamp_agents CLI11::CLI11)

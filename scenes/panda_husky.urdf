@@ -30,7 +30,7 @@
   <joint name="panda_mount" type="fixed">
     <parent link="base"/>
     <child link="panda_link0"/>
-    <origin xyz="0.3 0 0.39" rpy="0 0 0"/>
+    <origin xyz="0.1 0 0.39" rpy="0 0 0"/>
   </joint>
   <joint name="panda_joint1" type="revolute">
     <parent link="panda_link0"/>

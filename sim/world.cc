@@ -73,9 +73,11 @@ World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_obj
       if (m->exclude_signature[i] == sig1 || m->exclude_signature[i] == sig2) return true;
     return false;
   };
-  const auto addPair = [&](int g1, int g2, int object, When when) {
+  gripper_pairs_.resize(num_objects);
+  held_pairs_.resize(num_objects);
+  const auto addPair = [&](std::vector<Pair>& list, int g1, int g2) {
     if (m->geom_type[g1] > m->geom_type[g2]) std::swap(g1, g2);
-    pairs_.push_back({g1, g2, object, when});
+    list.push_back({g1, g2});
   };
   for (int g1 = 0; g1 < m->ngeom; ++g1)
     for (int g2 = g1 + 1; g2 < m->ngeom; ++g2) {
@@ -85,15 +87,15 @@ World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_obj
       if (object >= 0 && !isRobot(other)) {
         // Object against the shelf or another object: resting contacts, unless held.
         if (m->geom_contype[other] == 0 && m->geom_conaffinity[other] == 0) continue;
-        if (o1 >= 0) addPair(g1, g2, o1, When::kWhileHeld);
-        if (o2 >= 0) addPair(g1, g2, o2, When::kWhileHeld);
+        if (o1 >= 0) addPair(held_pairs_[o1], g1, g2);
+        if (o2 >= 0) addPair(held_pairs_[o2], g1, g2);
         continue;
       }
       if (!isRobot(g1) && !isRobot(g2)) continue;
       if (object >= 0) {
         // Object against a robot geom: through the filters, except that a held object meets
         // every link, and never the gripper holding it.
-        addPair(g1, g2, object, isGripper(other) ? When::kUnlessHeld : When::kAlways);
+        addPair(isGripper(other) ? gripper_pairs_[object] : pairs_, g1, g2);
         continue;
       }
       if (!((m->geom_contype[g1] & m->geom_conaffinity[g2]) ||
@@ -107,7 +109,7 @@ World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_obj
            w2 == m->body_weldid[m->body_parentid[w1]]))
         continue;
       if (excluded(b1, b2)) continue;
-      addPair(g1, g2, -1, When::kAlways);
+      addPair(pairs_, g1, g2);
     }
 
   // Reach of each arm joint: every point distal to joint i lies within R_i of the joint's origin
@@ -175,11 +177,22 @@ bool outsideBox(const mjModel* m, const mjData* d, int b, const double* p, doubl
 template <typename Visit>
 void World::forEachActivePair(const mjData* d, Visit&& visit) const {
   const int held = heldObject(d);
-  for (const Pair& p : pairs_) {
-    if (p.when == When::kUnlessHeld && p.object == held) continue;
-    if (p.when == When::kWhileHeld && p.object != held) continue;
+  for (const Pair& p : pairs_)
     if (!visit(p)) return;
+  for (int k = 0; k < num_objects_; ++k) {
+    if (k == held) continue;
+    for (const Pair& p : gripper_pairs_[k])
+      if (!visit(p)) return;
   }
+  if (held >= 0)
+    for (const Pair& p : held_pairs_[held])
+      if (!visit(p)) return;
+}
+
+size_t World::candidatePairs() const {
+  size_t n = pairs_.size();
+  for (const auto& list : gripper_pairs_) n += list.size();
+  return n;
 }
 
 double World::clearance(mjData* d, double margin_m, double tolerance_m,

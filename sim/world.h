@@ -91,21 +91,20 @@ class World {
   double motionBound(const RobotConfig& a, const RobotConfig& b) const;
   const std::array<double, 7>& jointReachM() const { return joint_reach_m_; }
 
-  size_t candidatePairs() const { return pairs_.size(); }
+  // The pairs a collision pass checks with nothing held.
+  size_t candidatePairs() const;
 
   int geomId(const std::string& name) const;  // throws if missing
   int bodyId(const std::string& name) const;
 
  private:
-  // A pair to check: geoms g1, g2 (lower geom type first) and, for pairs with an object, when:
-  // kAlways, kUnlessHeld (object against the gripper: skipped while that object is held), or
-  // kWhileHeld (object against the shelf or another object: only while it rides in the hand).
-  enum class When : unsigned char { kAlways, kUnlessHeld, kWhileHeld };
+  // A pair to check: geoms g1, g2, lower geom type first.
   struct Pair {
     int g1, g2;
-    int object;  // the object in the pair, or -1
-    When when;
   };
+  // Calls visit(pair) for every pair that matters in d's state, until it returns false: the
+  // robot against itself, the shelf and the objects; each object against the gripper unless it
+  // is the held one; the held object against the shelf and the other objects.
   template <typename Visit>
   void forEachActivePair(const mjData* d, Visit&& visit) const;
 
@@ -116,9 +115,11 @@ class World {
   std::array<int, 7> arm_qpos_{};
   std::array<int, 2> finger_qpos_{};
   int hand_body_ = -1;
-  std::vector<int> object_qpos_;  // free-joint qpos address per object
-  std::vector<int> object_geom_;  // geom id per object
-  std::vector<Pair> pairs_;
+  std::vector<int> object_qpos_;                  // free-joint qpos address per object
+  std::vector<int> object_geom_;                  // geom id per object
+  std::vector<Pair> pairs_;                       // always checked
+  std::vector<std::vector<Pair>> gripper_pairs_;  // [object]: unless that object is held
+  std::vector<std::vector<Pair>> held_pairs_;     // [object]: only while it is held
   std::array<double, 7> joint_reach_m_{};
   std::string pairName(int g1, int g2) const;
 };

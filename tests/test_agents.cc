@@ -129,10 +129,12 @@ TEST_F(KeptSetN5, TheRandomAgentsSeedChangesItsActions) {
 }
 
 TEST_F(KeptSetN5, TheOracleNeedsNoMoreRelocationsThanTheBaseline) {
-  // Instance 5: vfh_plus relocates two obstacles, the oracle's search finds a plan with one.
-  const int vfh = relocations("vfh_plus", 5, 0), oracle = relocations("oracle", 5, 0);
-  EXPECT_EQ(vfh, 2);
-  EXPECT_EQ(oracle, 1);
+  // Instance 4: both relocate one obstacle. Instance 5: vfh_plus, its base held at the nominal
+  // pose, fails; the oracle's search (the base also further forward) finds a plan with one.
+  EXPECT_EQ(relocations("vfh_plus", 4, 0), 1);
+  EXPECT_EQ(relocations("oracle", 4, 0), 1);
+  EXPECT_EQ(relocations("vfh_plus", 5, 0), -1);
+  EXPECT_EQ(relocations("oracle", 5, 0), 1);
   // Instance 3 is out of reach for both within M_a.
   EXPECT_EQ(relocations("oracle", 3, 0), -1);
 }

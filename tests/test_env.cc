@@ -40,12 +40,12 @@ class EnvTest : public ::testing::Test {
 TEST_F(EnvTest, RelocatingTheBlockerThenGraspingTheTargetSucceeds) {
   env_.reset(oneBlocker(), 0);
   // The blocker stands right in front of the target: grasping the target first must fail (ii).
-  StepResult first = env_.step(graspTarget(0.0));
+  StepResult first = env_.step(graspTarget(0.7));
   EXPECT_EQ(first.info.failure, Failure::kGrasp) << first.info.cause;
   EXPECT_FALSE(first.terminated);
 
   env_.reset(oneBlocker(), 0);
-  const StepResult r1 = env_.step(relocate(1, 0.0, 0.0, 0.5, 0.8));
+  const StepResult r1 = env_.step(relocate(1, 0.7, 0.7, 0.5, 0.8));
   ASSERT_EQ(r1.info.failure, Failure::kNone) << r1.info.cause;
   EXPECT_EQ(r1.reward, scene_.env.reward_relocation);
   EXPECT_FALSE(r1.terminated);
@@ -56,13 +56,13 @@ TEST_F(EnvTest, RelocatingTheBlockerThenGraspingTheTargetSucceeds) {
   EXPECT_EQ(env_.objects()[1].y_m, spot.y_m);
   EXPECT_EQ(env_.objects()[0].x_m, 1.0);  // the target did not move
 
-  const StepResult r2 = env_.step(graspTarget(0.0));
+  const StepResult r2 = env_.step(graspTarget(0.7));
   ASSERT_EQ(r2.info.failure, Failure::kNone) << r2.info.cause;
   EXPECT_TRUE(r2.terminated);
   EXPECT_FALSE(r2.truncated);
   EXPECT_EQ(r2.reward, scene_.env.reward_success);
   EXPECT_EQ(r2.info.sub_actions[2], SubActionOutcome::kSkipped);
-  EXPECT_THROW(env_.step(graspTarget(0.0)), UserError) << "stepping a finished episode";
+  EXPECT_THROW(env_.step(graspTarget(0.7)), UserError) << "stepping a finished episode";
 }
 
 // Runs one step from the fresh instance and checks it failed with `want` leaving all as it was.
@@ -82,10 +82,10 @@ TEST_F(EnvTest, EachFailureTypeHasAScriptedCaseAndChangesNothing) {
   // (i) driving into the shelf: the command range ends past the rail.
   expectFailure(env_, relocate(1, 1.0, 0.0, 0.5, 0.8), Failure::kBaseForGrasp, "chassis");
   // (ii) the target is blocked by the obstacle in front of it.
-  expectFailure(env_, graspTarget(0.0), Failure::kGrasp,
+  expectFailure(env_, graspTarget(0.7), Failure::kGrasp,
                 "approach line at yaw 0 deg: collision object_1|");
   // (iii) grasp fine, then the base is told to drive into the shelf for relocating.
-  expectFailure(env_, relocate(1, 0.0, 1.0, 0.5, 0.8), Failure::kBaseForPlace, "chassis");
+  expectFailure(env_, relocate(1, 0.7, 1.0, 0.5, 0.8), Failure::kBaseForPlace, "chassis");
   // (iv) the relocation spot is on top of the target (at (1.0, 0.05)): invert the place mapping
   // with the ranges the observation reports.
   const Observation o = env_.reset(oneBlocker(), 0);
@@ -94,7 +94,7 @@ TEST_F(EnvTest, EachFailureTypeHasAScriptedCaseAndChangesNothing) {
   const ObjectXY spot = env_.placeCommand(ux, uy);
   EXPECT_NEAR(spot.x_m, 1.0, 1e-12);
   EXPECT_NEAR(spot.y_m, 0.05, 1e-12);
-  expectFailure(env_, relocate(1, 0.0, 0.0, ux, uy), Failure::kPlace, "overlaps object 0");
+  expectFailure(env_, relocate(1, 0.7, 0.7, ux, uy), Failure::kPlace, "overlaps object 0");
 }
 
 TEST_F(EnvTest, FailurePenaltiesAreOrderedAndTruncationAtMaxActions) {
@@ -116,7 +116,7 @@ TEST_F(EnvTest, FailurePenaltiesAreOrderedAndTruncationAtMaxActions) {
 }
 
 TEST_F(EnvTest, BadActionsAreUserErrorsAndLeaveTheStateUnchanged) {
-  EXPECT_THROW(env_.step(graspTarget(0.0)), UserError) << "before reset";
+  EXPECT_THROW(env_.step(graspTarget(0.7)), UserError) << "before reset";
   env_.reset(oneBlocker(), 0);
   const auto bad = [&](const Action& a, const std::string& needle) {
     testing_support::expectUserError([&] { env_.step(a); }, needle);
@@ -200,7 +200,7 @@ TEST(EnvDeterminism, SameInstanceActionsAndSeedGiveIdenticalStepsOnAnyThread) {
 
   // Steps that pass all checks, so the comparison covers planned motions too.
   auto small = std::make_shared<const World>(scene, 2);
-  const std::vector<Action> script = {relocate(1, 0.0, 0.0, 0.5, 0.8), graspTarget(0.0)};
+  const std::vector<Action> script = {relocate(1, 0.7, 0.7, 0.5, 0.8), graspTarget(0.7)};
   const auto once = runEpisode(small, oneBlocker(), 3, script);
   std::vector<std::string> twice[2];
   std::thread u0([&] { twice[0] = runEpisode(small, oneBlocker(), 3, script); });
@@ -217,8 +217,8 @@ TEST_F(EnvTest, RecordedMotionsAreDenseAndCollisionFreeWhenReplayedInMuJoCo) {
   env_.setRecordMotions(true);
   env_.reset(oneBlocker(), 0);
   std::vector<ObjectXY> objects = env_.objects();
-  const StepResult r1 = env_.step(relocate(1, 0.0, 0.0, 0.5, 0.8));
-  const StepResult r2 = env_.step(graspTarget(0.0));
+  const StepResult r1 = env_.step(relocate(1, 0.7, 0.7, 0.5, 0.8));
+  const StepResult r2 = env_.step(graspTarget(0.7));
   ASSERT_TRUE(r2.terminated) << r2.info.cause;
   const ObjectXY spot = env_.placeCommand(0.5, 0.8);
 

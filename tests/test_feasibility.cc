@@ -13,17 +13,23 @@ namespace {
 
 using testing_support::defaultScene;
 
-TEST(Feasibility, LoneObjectsAcrossTheBoardAreGraspableFromTheNominalBase) {
+TEST(Feasibility, LoneObjectsAcrossTheBoardAreGraspableAndTheBasePositionMatters) {
   const SceneConfig scene = defaultScene();
   World world(scene, 1);
   FeasibilityChecker check(world);
-  int ok = 0, total = 0;
+  int from_rail = 0, from_nominal = 0, total = 0;
   std::string failures;
   for (double x = 0.85; x <= 1.16; x += 0.05)
     for (double y = -0.3; y <= 0.31; y += 0.1) {
-      const Verdict v = check.grasp({{x, y}}, 0, scene.base.x_nominal_m, 1);
       ++total;
-      ok += v.ok;
+      from_nominal += check.grasp({{x, y}}, 0, scene.base.x_nominal_m, 1).ok;
+      // Somewhere on the front half of the rail.
+      Verdict v;
+      for (double base = scene.base.x_max_m; base >= scene.base.x_nominal_m; base -= 0.04) {
+        v = check.grasp({{x, y}}, 0, base, 1);
+        if (v.ok) break;
+      }
+      from_rail += v.ok;
       if (!v.ok)
         failures += "(" + std::to_string(x) + ", " + std::to_string(y) + "): " + v.cause + "\n";
       if (v.ok) {
@@ -35,7 +41,10 @@ TEST(Feasibility, LoneObjectsAcrossTheBoardAreGraspableFromTheNominalBase) {
         EXPECT_EQ(v.segments[4].held, 0) << "the way home carries the object";
       }
     }
-  EXPECT_EQ(ok, total) << failures;  // all 49, from the nominal base
+  EXPECT_EQ(from_rail, total) << failures;  // all 49 from some base position
+  // From the nominal base the back rows are out of reach (measured: 33 of 49).
+  EXPECT_LT(from_nominal, total * 4 / 5);
+  EXPECT_GT(from_nominal, total / 2);
 }
 
 TEST(Feasibility, FarBackOrBlockedObjectsAreNot) {
@@ -120,7 +129,8 @@ TEST(GraspSeedTable, SeedsWarmStartGraspsAndAreTheSameEveryTime) {
   const PandaIk restarts(scene.arm, scene.gripper, wide);
   int reachable = 0, from_table = 0, from_home = 0;
   for (size_t k = 0; k < yaws.size(); ++k) {
-    EXPECT_GT(a.solvedCells(k), a.cellsPerYaw() / 2) << "yaw " << yaws[k];
+    // The grid spans every base position on the rail, much of it out of the arm's reach.
+    EXPECT_GT(a.solvedCells(k), a.cellsPerYaw() / 3) << "yaw " << yaws[k];
     for (double base_x : {scene.base.x_min_m, scene.base.x_nominal_m, scene.base.x_max_m})
       for (double x = scene.workspaceXMin() + 0.04; x < scene.workspaceXMax(); x += 0.07)
         for (double y = scene.workspaceYMin() + 0.04; y < scene.workspaceYMax(); y += 0.07) {

@@ -122,7 +122,9 @@ TEST(PandaIk, SideGraspsOnTheShelfBoard) {
   IkOptions options;
   options.max_restarts = 8;
   const PandaIk ik(scene.arm, scene.gripper, options);
-  const double base_x = scene.base.x_nominal_m;
+  // From the front of the rail, where the whole board is in reach (from the nominal base the back
+  // of the board is not: the base position matters, see ortamp calibrate).
+  const double base_x = scene.base.x_max_m;
   const double z = scene.shelf.board_top_z_m + scene.object.grasp_height_m;
   int total = 0, solved = 0;
   for (double x = scene.workspaceXMin() + 0.05; x <= scene.workspaceXMax() - 0.05 + 1e-9;
@@ -145,8 +147,8 @@ TEST(PandaIk, SideGraspsOnTheShelfBoard) {
     }
   }
   std::printf("side grasps on the board: %d / %d solved\n", solved, total);
-  // Measured: 437 / 455 with eight restarts. The misses are ±30° approaches to the far back
-  // corners, beyond the arm's reach from the nominal base.
+  // Measured: 437 / 455 with eight restarts when the mount stood 0.3 m ahead of the base centre,
+  // from the nominal base.
   EXPECT_GE(solved, 430);
 }
 

@@ -226,9 +226,11 @@ TEST(Scene, FastCollisionVerdictAgreesWithMuJoCosFullPass) {
   std::mt19937_64 rng(11);
   const auto u = [&] { return unitInterval(rng); };
   int queries = 0, colliding = 0, disagreements = 0;
-  for (int trial = 0; trial < 2400; ++trial) {
+  for (int trial = 0; trial < 3000; ++trial) {
     if (trial % 20 == 0) world.setObjects(d.get(), generateInstance(scene, 15, rng()).objects);
-    const double base_x = scene.base.x_min_m + u() * (scene.base.x_max_m - scene.base.x_min_m);
+    // Grasps from the front half of the rail, where the arm reaches the board.
+    const double lo = trial % 2 ? scene.base.x_nominal_m : scene.base.x_min_m;
+    const double base_x = lo + u() * (scene.base.x_max_m - lo);
     ArmQ q;
     if (trial % 2 == 0) {
       q = testing_support::randomArmQ(rng, scene.arm);

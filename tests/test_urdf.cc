@@ -118,7 +118,7 @@ TEST(Urdf, ForwardKinematicsEqualsModifiedDhAtRandomConfigurations) {
     const ArmKinematics::Joints q = testing_support::randomArmQ(rng, s.arm);
     const double base_x = s.base.x_min_m + (s.base.x_max_m - s.base.x_min_m) * unitInterval(rng);
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-    t.translation() = Eigen::Vector3d(base_x + 0.30, 0.0, 0.39);  // the mount, written out
+    t.translation() = Eigen::Vector3d(base_x + 0.10, 0.0, 0.39);  // the mount, written out
     compare(kin.linkPose(base_x, q, 0), t);
     for (int i = 0; i < 7; ++i) {
       t = t * dhStep(kA[i], kD[i], kAlpha[i], q[i]);
@@ -231,7 +231,7 @@ TEST(Urdf, GeneralOriginsAgreeWithTheProductOfTheJointTransforms) {
           "  <joint name=\"rail_mount\" type=\"fixed\">\n    <parent link=\"world\"/>\n"
           "    <child link=\"rail\"/>\n    <origin xyz=\"0.1 -0.2 0.05\" rpy=\"0.02 -0.03 0.4\"/>\n"
           "  </joint>\n</robot>");
-  replace("<origin xyz=\"0.3 0 0.39\" rpy=\"0 0 0\"/>",
+  replace("<origin xyz=\"0.1 0 0.39\" rpy=\"0 0 0\"/>",
           "<origin xyz=\"0.3 0.01 0.39\" rpy=\"0.1 0.2 -0.3\"/>");
   for (int i = 1; i <= 7; ++i) {
     const std::string tag = "<joint name=\"panda_joint" + std::to_string(i) + "\"";

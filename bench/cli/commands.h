@@ -17,5 +17,6 @@ Runner addAgentsCommand(CLI::App& app);
 Runner addBenchCommand(CLI::App& app);
 Runner addRenderEpisodeCommand(CLI::App& app);
 Runner addUrdfCommand(CLI::App& app);
+Runner addCalibrateCommand(CLI::App& app);
 
 }  // namespace ortamp::cli

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   add(ortamp::cli::addRenderEpisodeCommand, "render-episode",
       "render an agent's episode, one PNG per sub-action and a contact sheet");
   add(ortamp::cli::addUrdfCommand, "urdf", "write the robot's URDF from the scene configuration");
+  add(ortamp::cli::addCalibrateCommand, "calibrate",
+      "measure reach from the nominal and the best base, and the gaps the gripper needs");
   // CLI11 only says "a subcommand is required" for a mistyped one; name it instead.
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
