@@ -163,58 +163,58 @@ IkResult runIk(const ArmKinematics& kin, const IkOptions& opt, Functor functor, 
   best.angle_error_rad = std::numeric_limits<double>::infinity();
   double best_score = std::numeric_limits<double>::infinity();
 
-  // The warm start first with Ceres' TinySolver: the same Levenberg-Marquardt on a fixed-size
-  // problem, without the general solver's setup (about 145 allocations and a timer per Solve).
-  // It has no bounds, so a result outside the joint limits is solved again below with them.
-  {
-    ceres::TinySolverAutoDiffFunction<Functor, kResiduals, kN> f(functor);
-    ceres::TinySolver<ceres::TinySolverAutoDiffFunction<Functor, kResiduals, kN>> tiny;
-    tiny.options.max_num_iterations = opt.max_iterations;
-    tiny.options.cost_threshold = 0.5 * r_stop * r_stop;
-    tiny.options.function_tolerance = 1e-8;
-    tiny.options.gradient_tolerance = 1e-12;
-    tiny.options.parameter_tolerance = 1e-10;
-    Eigen::Matrix<double, kN, 1> x = Eigen::Map<const Eigen::Matrix<double, kN, 1>>(q.data());
-    tiny.Solve(f, &x);
-    Joints qt;
-    for (int i = 0; i < kN; ++i) qt[i] = x[i];
-    if (kin.withinLimits(qt)) {
-      const Errors e = errors(functor, qt);
-      best.q_rad = qt;
+  // Every start runs Ceres' TinySolver first: the same Levenberg-Marquardt on a fixed-size
+  // problem, without the general solver's setup (about 145 allocations and a timer per Solve),
+  // several times cheaper. It has no bounds, so a start that converges outside the joint limits
+  // is solved again from the same start by the bounded solver.
+  ceres::TinySolverAutoDiffFunction<Functor, kResiduals, kN> tiny_f(functor);
+  ceres::TinySolver<ceres::TinySolverAutoDiffFunction<Functor, kResiduals, kN>> tiny;
+  tiny.options.max_num_iterations = opt.max_iterations;
+  tiny.options.cost_threshold = 0.5 * r_stop * r_stop;
+  tiny.options.function_tolerance = 1e-8;
+  tiny.options.gradient_tolerance = 1e-12;
+  tiny.options.parameter_tolerance = 1e-10;
+
+  const auto consider = [&](const Joints& qc, int attempt) {
+    const Errors e = errors(functor, qc);
+    const bool ok = e.position_m <= opt.position_tolerance_m &&
+                    e.angle_rad <= opt.angle_tolerance_rad && kin.withinLimits(qc);
+    const double score =
+        e.position_m / opt.position_tolerance_m + e.angle_rad / opt.angle_tolerance_rad;
+    if (ok || (kin.withinLimits(qc) && score < best_score)) {
+      best_score = score;
+      best.success = ok;
+      best.q_rad = qc;
       best.position_error_m = e.position_m;
       best.angle_error_rad = e.angle_rad;
-      best.success =
-          e.position_m <= opt.position_tolerance_m && e.angle_rad <= opt.angle_tolerance_rad;
-      best_score = e.position_m / opt.position_tolerance_m + e.angle_rad / opt.angle_tolerance_rad;
-      if (best.success || opt.max_restarts == 0) return best;
+      best.restarts_used = attempt;
     }
-  }
-  const bool warm_done = best_score < std::numeric_limits<double>::infinity();
+    return ok;
+  };
 
-  for (int attempt = warm_done ? 1 : 0; attempt <= opt.max_restarts; ++attempt) {
+  for (int attempt = 0; attempt <= opt.max_restarts; ++attempt) {
     if (attempt > 0) {
       for (int i = 0; i < kN; ++i) {
         const double u = unitInterval(rng);
         q[i] = lo[i] + u * (hi[i] - lo[i]);
       }
     }
+    const Joints start = q;
+    Eigen::Matrix<double, kN, 1> x = Eigen::Map<const Eigen::Matrix<double, kN, 1>>(q.data());
+    tiny.Solve(tiny_f, &x);
+    Joints qt;
+    for (int i = 0; i < kN; ++i) qt[i] = x[i];
+    if (kin.withinLimits(qt)) {
+      if (consider(qt, attempt)) break;
+      // A random start that misses inside the limits goes to the next start; the warm start is
+      // worth the bounded solver too (it often converges where the unbounded steps stalled).
+      if (attempt > 0) continue;
+    }
+    // Outside the limits, or the warm start: the bounded solver from the same start.
+    q = start;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
-
-    const Errors e = errors(functor, q);
-    const bool ok = e.position_m <= opt.position_tolerance_m &&
-                    e.angle_rad <= opt.angle_tolerance_rad && kin.withinLimits(q);
-    const double score =
-        e.position_m / opt.position_tolerance_m + e.angle_rad / opt.angle_tolerance_rad;
-    if (ok || score < best_score) {
-      best_score = score;
-      best.success = ok;
-      best.q_rad = q;
-      best.position_error_m = e.position_m;
-      best.angle_error_rad = e.angle_rad;
-      best.restarts_used = attempt;
-    }
-    if (ok) break;
+    if (consider(q, attempt)) break;
   }
   return best;
 }
@@ -222,12 +222,82 @@ IkResult runIk(const ArmKinematics& kin, const IkOptions& opt, Functor functor, 
 }  // namespace
 
 PandaIk::PandaIk(const ArmConfig& arm, const GripperConfig& gripper, IkOptions options)
-    : kin_(arm, gripper), options_(options) {}
+    : kin_(arm, gripper), options_(options) {
+  computeReachBound();
+}
+
+PandaIk::PandaIk(const RobotChain& chain, IkOptions options) : kin_(chain), options_(options) {
+  computeReachBound();
+}
+
+// The bound, from the chain's structure: joints 1 and 2 turn about axes through the shoulder S,
+// joint 3 about the upper arm's axis through S, so |S - W| (W = panda_link6's origin, the wrist)
+// depends on q4 alone; W to the flange F is rigid in link 6 (q7 turns about an axis through F).
+// Hence |S - F| <= max over q4 of |S - W| + |W - F|. Each claim is checked numerically at random
+// configurations before the bound is used; the maximum over q4 is taken on a fine grid plus its
+// Lipschitz slack.
+void PandaIk::computeReachBound() {
+  shoulder_to_flange_max_m_ = 0;
+  const Joints zero{};
+  const Eigen::Vector3d s0 = kin_.linkPose(0.0, zero, 2).translation();
+  const auto wristGap = [&](const Joints& q) {
+    return (kin_.linkPose(0.0, q, 6).translation() - kin_.flangePose(0.0, q).translation()).norm();
+  };
+  const auto shoulderToWrist = [&](const Joints& q) {
+    return (kin_.linkPose(0.0, q, 6).translation() - s0).norm();
+  };
+  const double wf = wristGap(zero);
+  std::mt19937_64 rng(12345);
+  const Joints& lo = kin_.qMin();
+  const Joints& hi = kin_.qMax();
+  for (int trial = 0; trial < 200; ++trial) {
+    Joints q;
+    for (int i = 0; i < kN; ++i) q[i] = lo[i] + unitInterval(rng) * (hi[i] - lo[i]);
+    Joints only4 = zero;
+    only4[3] = q[3];
+    if ((kin_.linkPose(0.0, q, 2).translation() - s0).norm() > 1e-9 ||
+        std::abs(wristGap(q) - wf) > 1e-9 ||
+        std::abs(shoulderToWrist(q) - shoulderToWrist(only4)) > 1e-9)
+      return;  // not the structure the bound relies on
+  }
+  const int steps = 20000;
+  const double dq = (hi[3] - lo[3]) / steps;
+  double best = 0, lipschitz = 0;
+  for (int k = 0; k <= steps; ++k) {
+    Joints q = zero;
+    q[3] = lo[3] + k * dq;
+    best = std::max(best, shoulderToWrist(q));
+    // |d|S-W|/dq4| <= the distance of W from joint 4's axis point.
+    lipschitz = std::max(
+        lipschitz,
+        (kin_.linkPose(0.0, q, 6).translation() - kin_.linkPose(0.0, q, 4).translation()).norm());
+  }
+  shoulder_at_zero_base_ = s0;
+  flange_from_tcp_m_ =
+      (kin_.tcpPose(0.0, zero).translation() - kin_.flangePose(0.0, zero).translation()).norm();
+  shoulder_to_flange_max_m_ = best + 0.5 * dq * lipschitz + wf;
+}
 
 IkResult PandaIk::solve(const GraspPose& target, double base_x_m,
                         const std::array<double, 7>& q_seed) const {
   GraspResidual f{&kin_, base_x_m, target.tcp_world_m,
                   Eigen::Vector3d(std::cos(target.yaw_rad), std::sin(target.yaw_rad), 0.0)};
+  if (shoulder_to_flange_max_m_ > 0) {
+    // The flange of a side grasp sits behind the TCP along the approach: out of reach, no IK.
+    const Eigen::Vector3d flange = f.p - flange_from_tcp_m_ * f.a;
+    const Eigen::Vector3d shoulder = shoulder_at_zero_base_ + Eigen::Vector3d(base_x_m, 0, 0);
+    const double excess = (flange - shoulder).norm() - shoulder_to_flange_max_m_;
+    if (excess > options_.position_tolerance_m) {
+      IkResult out;
+      out.q_rad = q_seed;
+      for (int i = 0; i < kN; ++i)
+        out.q_rad[i] = std::clamp(q_seed[i], kin_.qMin()[i], kin_.qMax()[i]);
+      out.position_error_m = excess;
+      out.angle_error_rad = 0;
+      out.restarts_used = 0;
+      return out;
+    }
+  }
   uint64_t h = splitmix64(options_.seed ^ 0x67726173ull);  // "gras"
   for (int k = 0; k < 3; ++k) h = mix(h, target.tcp_world_m[k]);
   h = mix(mix(h, target.yaw_rad), base_x_m);

@@ -47,8 +47,7 @@ class PandaIk {
  public:
   PandaIk(const ArmConfig& arm, const GripperConfig& gripper, IkOptions options = {});
   // From the kinematic chain parsed from the robot's URDF (robotChain(scene)).
-  explicit PandaIk(const RobotChain& chain, IkOptions options = {})
-      : kin_(chain), options_(options) {}
+  explicit PandaIk(const RobotChain& chain, IkOptions options = {});
 
   // Side grasp at base_x_m (the slide of the mobile base), warm-started from q_seed (clamped to
   // the limits), then from up to options.max_restarts random in-limit configurations.
@@ -61,9 +60,20 @@ class PandaIk {
 
   const ArmKinematics& kinematics() const { return kin_; }
 
+  // The largest distance from the shoulder (panda_link2's origin, which no joint moves relative
+  // to the base) to the flange, over all joint values: a grasp whose flange lies farther has no
+  // IK solution, and solve() says so without iterating. 0 when the chain does not have the
+  // Panda's structure the bound relies on (then every grasp is solved).
+  double shoulderToFlangeMaxM() const { return shoulder_to_flange_max_m_; }
+
  private:
+  void computeReachBound();
+
   ArmKinematics kin_;
   IkOptions options_;
+  Eigen::Vector3d shoulder_at_zero_base_ = Eigen::Vector3d::Zero();
+  double shoulder_to_flange_max_m_ = 0;
+  double flange_from_tcp_m_ = 0;  // along the hand z
 };
 
 }  // namespace ortamp

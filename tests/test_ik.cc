@@ -221,3 +221,31 @@ TEST(PandaIk, WarmStartNeedsNoRestart) {
 
 }  // namespace
 }  // namespace ortamp
+
+namespace ortamp {
+namespace {
+
+TEST(PandaIk, ReachBoundHoldsAtEveryConfigurationAndIsTight) {
+  const SceneConfig scene = testing_support::defaultScene();
+  const PandaIk ik(scene.arm, scene.gripper);
+  ASSERT_GT(ik.shoulderToFlangeMaxM(), 0) << "the Panda has the structure the bound relies on";
+  const ArmKinematics& kin = ik.kinematics();
+  std::mt19937_64 rng(5);
+  const ArmKinematics::Joints zero{};
+  const Eigen::Vector3d shoulder = kin.linkPose(0.0, zero, 2).translation();
+  double worst = 0;
+  for (int trial = 0; trial < 100000; ++trial) {
+    const ArmKinematics::Joints q = testing_support::randomArmQ(rng, scene.arm);
+    worst = std::max(worst, (kin.flangePose(0.0, q).translation() - shoulder).norm());
+  }
+  EXPECT_LE(worst, ik.shoulderToFlangeMaxM());
+  EXPECT_GT(worst, ik.shoulderToFlangeMaxM() - 0.01) << "a loose bound would skip nothing";
+  // A grasp beyond the bound fails at once, without restarts.
+  const GraspPose far{{scene.base.x_min_m + 1.4, 0.0, 0.5}, 0.0};
+  const IkResult r = ik.solve(far, scene.base.x_min_m, scene.arm.q_home_rad);
+  EXPECT_FALSE(r.success);
+  EXPECT_GT(r.position_error_m, 0.1);
+}
+
+}  // namespace
+}  // namespace ortamp
