@@ -16,9 +16,9 @@
 namespace ortamp {
 
 struct ReachReport {
-  double grid_m = 0;       // spacing of the grasp positions (object centres) on the board
-  double base_step_m = 0;  // spacing of the base positions tried along the rail
-  int poses = 0;           // grasp positions tried
+  double grid_m = 0;                // spacing of the grasp positions (object centres) on the board
+  double base_step_m = 0;           // spacing of the base positions tried along the rail
+  int poses = 0;                    // grasp positions tried
   std::vector<double> base_x_m;     // the base positions tried
   std::vector<int> reachable_from;  // per base position: graspable positions
   int from_nominal = 0;             // graspable with the base at x_nominal_m
@@ -31,11 +31,11 @@ struct ReachReport {
 };
 
 struct GapReport {
-  double target_x_m = 0;        // where the target stands (y = 0)
-  double side_gap_m = 0;        // neighbour beside the target (same x)
-  double front45_gap_m = 0;     // neighbour at 45 degrees towards the robot
-  double wall_gap_m = 0;        // lone object to a side wall
-  double resolution_m = 0;      // the search's step
+  double target_x_m = 0;     // where the target stands (y = 0)
+  double side_gap_m = 0;     // neighbour beside the target (same x)
+  double front45_gap_m = 0;  // neighbour at 45 degrees towards the robot
+  double wall_gap_m = 0;     // lone object to a side wall
+  double resolution_m = 0;   // the search's step
 };
 
 ReachReport measureReach(const SceneConfig& scene, double grid_m, double base_step_m);

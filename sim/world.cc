@@ -189,6 +189,18 @@ void World::forEachActivePair(const mjData* d, Visit&& visit) const {
       if (!visit(p)) return;
 }
 
+bool World::checksPair(const std::string& geom1, const std::string& geom2, int held) const {
+  const int a = geomId(geom1), b = geomId(geom2);
+  MjDataPtr d = makeData();
+  setHeldObject(d.get(), held);
+  bool found = false;
+  forEachActivePair(d.get(), [&](const Pair& p) {
+    found = (p.g1 == a && p.g2 == b) || (p.g1 == b && p.g2 == a);
+    return !found;
+  });
+  return found;
+}
+
 size_t World::candidatePairs() const {
   size_t n = pairs_.size();
   for (const auto& list : gripper_pairs_) n += list.size();

@@ -93,6 +93,8 @@ class World {
 
   // The pairs a collision pass checks with nothing held.
   size_t candidatePairs() const;
+  // Whether a collision pass checks the pair of named geoms while `held` is held (-1: none).
+  bool checksPair(const std::string& geom1, const std::string& geom2, int held) const;
 
   int geomId(const std::string& name) const;  // throws if missing
   int bodyId(const std::string& name) const;

@@ -143,11 +143,37 @@ TEST(Cli, PlayReplaysTheHandWrittenEpisodeAndWritesTheTrajectory) {
   const nlohmann::json t = readJsonFile(dir + "/t.json");
   ASSERT_TRUE(t["segments"].is_array());
   EXPECT_GE(t["segments"].size(), 12u);
+  std::string phases, events;
   for (const auto& seg : t["segments"]) {
-    for (const char* key : {"step", "sub_action", "object", "held", "waypoints"})
+    for (const char* key : {"step", "sub_action", "object", "held", "waypoints", "executed",
+                            "event", "gripper_opening_m"})
       EXPECT_TRUE(seg.contains(key)) << key;
     EXPECT_EQ(seg["waypoints"][0].size(), 8u);
+    EXPECT_TRUE(seg["executed"].get<bool>()) << "both steps succeeded";
+    if (seg["step"] == 0) phases += seg["phase"].get<std::string>() + " ";
+    if (!seg["event"].is_null()) events += seg["event"].get<std::string>() + " ";
+    // A held object's pose rides with every waypoint, for a replay of its free body.
+    if (!seg["held"].is_null()) {
+      ASSERT_TRUE(seg.contains("held_poses"));
+      EXPECT_EQ(seg["held_poses"].size(), seg["waypoints"].size());
+      EXPECT_EQ(seg["held_poses"][0].size(), 7u);
+      EXPECT_NEAR(seg["gripper_opening_m"].get<double>(), 2 * scene.object.radius_m, 1e-12);
+    } else {
+      EXPECT_FALSE(seg.contains("held_poses"));
+    }
   }
+  EXPECT_EQ(phases,
+            "base_move to_pregrasp approach lift retreat to_home base_move to_pregrasp approach "
+            "lower retreat to_home ");
+  EXPECT_EQ(events, "grasp release grasp ");
+  // The lift raises the object by lift_m: the held pose at the end of the lift, above the board.
+  for (const auto& seg : t["segments"])
+    if (seg["phase"] == "lift") {
+      const double z_end = seg["held_poses"].back()[2].get<double>();
+      const double z0 = scene.shelf.board_top_z_m + 0.5 * scene.object.height_m;
+      EXPECT_NEAR(z_end - z0, scene.object.lift_m, 5e-4);
+      EXPECT_NEAR(seg["held_poses"].front()[2].get<double>(), z0, 5e-4);
+    }
 }
 
 TEST(Cli, PlayRejectsBadActionsWithOneLine) {

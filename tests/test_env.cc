@@ -97,6 +97,31 @@ TEST_F(EnvTest, EachFailureTypeHasAScriptedCaseAndChangesNothing) {
   expectFailure(env_, relocate(1, 0.7, 0.7, ux, uy), Failure::kPlace, "overlaps object 0");
 }
 
+TEST_F(EnvTest, MotionsOfAStepThatFailsLaterAreMarkedNotExecuted) {
+  env_.setRecordMotions(true);
+  env_.reset(oneBlocker(), 0);
+  // (i) and (ii) pass, (iii) drives into the shelf: the checked motions of (i) and (ii) come
+  // back, marked as not executed, since the step changed nothing.
+  const StepResult r = env_.step(relocate(1, 0.7, 1.0, 0.5, 0.8));
+  ASSERT_EQ(r.info.failure, Failure::kBaseForPlace) << r.info.cause;
+  ASSERT_EQ(r.info.segments.size(), 6u);
+  for (const Segment& seg : r.info.segments) EXPECT_FALSE(seg.executed) << seg.phase;
+  const StepResult ok = env_.step(relocate(1, 0.7, 0.7, 0.5, 0.8));
+  ASSERT_EQ(ok.info.failure, Failure::kNone) << ok.info.cause;
+  for (const Segment& seg : ok.info.segments) EXPECT_TRUE(seg.executed) << seg.phase;
+}
+
+TEST_F(EnvTest, QueriesGiveTheVerdictsOfTheNextStep) {
+  // The query plans with the seeds the step will use: what it accepts, the step accepts.
+  const Observation o = env_.reset(oneBlocker(), 5);
+  const ObjectXY spot = env_.placeCommand(0.5, 0.8);
+  const double base = env_.baseCommand(0.7);
+  const bool query = o.query->canRelocate(env_.objects(), 1, spot, base);
+  const StepResult r = env_.step(relocate(1, 0.7, 0.7, 0.5, 0.8));
+  EXPECT_EQ(query, r.info.failure == Failure::kNone) << r.info.cause;
+  EXPECT_TRUE(query);
+}
+
 TEST_F(EnvTest, FailurePenaltiesAreOrderedAndTruncationAtMaxActions) {
   const EnvConfig& e = scene_.env;
   EXPECT_LT(e.reward_fail_i, e.reward_fail_ii);

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "sim/feasibility.h"
+#include "sim/scene_calibration.h"
 #include "tests/test_support.h"
 
 namespace ortamp {
@@ -162,6 +163,89 @@ TEST(GraspSeedTable, SeedsWarmStartGraspsAndAreTheSameEveryTime) {
   SceneConfig other = scene;
   other.arm.q_home_rad[0] += 0.01;
   EXPECT_NE(GraspSeedTable::forScene(other, yaws).get(), s1.get());
+}
+
+}  // namespace
+}  // namespace ortamp
+
+namespace ortamp {
+namespace {
+
+TEST(ArmPlanner, CertifiedLinesPenetrateNothingBeyondTheToleranceWhenSampledDensely) {
+  // The soundness argument of ArmPlanner, checked directly: lines between random nearby
+  // configurations close to the shelf and the objects, empty-handed or holding an object; every
+  // line the planner accepts is sampled at 400 points and no point penetrates deeper than the
+  // collision tolerance.
+  const SceneConfig scene = testing_support::defaultScene();
+  World world(scene, 10);
+  const ArmKinematics kin(scene.arm, scene.gripper);
+  ArmPlanner planner(world, kin);
+  const PandaIk ik(scene.arm, scene.gripper);
+  MjDataPtr d = world.makeData();
+  std::mt19937_64 rng(21);
+  const auto u = [&] { return unitInterval(rng); };
+  const double tol = scene.env.collision_tolerance_m;
+  int accepted = 0, refused = 0;
+  double deepest = 0;
+  for (int trial = 0; trial < 3000 && accepted < 150; ++trial) {
+    if (trial % 40 == 0) world.setObjects(d.get(), generateInstance(scene, 10, rng()).objects);
+    const int held = trial % 2 ? static_cast<int>(rng() % 10) : -1;
+    world.setHeldObject(d.get(), held);
+    world.setGripperOpening(
+        d.get(), held >= 0 ? 2 * scene.object.radius_m : scene.gripper.pregrasp_opening_m);
+    const double base =
+        scene.base.x_nominal_m + u() * (scene.base.x_max_m - scene.base.x_nominal_m);
+    const GraspPose g{{scene.workspaceXMin() + u() * scene.shelf.workspace_depth_m,
+                       scene.workspaceYMin() + u() * scene.shelf.workspace_width_m,
+                       scene.shelf.board_top_z_m + scene.object.grasp_height_m + 0.03 * u()},
+                      (u() - 0.5) * 1.0};
+    const IkResult r = ik.solve(g, base, scene.arm.q_home_rad);
+    if (!r.success) continue;
+    RobotConfig a{base, r.q_rad}, b = a;
+    for (int i = 0; i < 7; ++i) b.arm_q_rad[i] += (u() - 0.5) * 0.12;
+    b.base_x_m += (u() - 0.5) * 0.05;
+    int checks = 0;
+    std::string cause;
+    if (!planner.checkLine(d.get(), a, b, nullptr, &cause, &checks)) {
+      ++refused;
+      continue;
+    }
+    ++accepted;
+    for (int k = 0; k <= 400; ++k) {
+      world.setRobot(d.get(), interpolate(a, b, k / 400.0));
+      deepest = std::max(deepest, -world.clearance(d.get(), 0.0, 1.0));
+    }
+  }
+  std::printf("certified lines: %d accepted, %d refused, deepest sampled penetration %.3f mm\n",
+              accepted, refused, 1000 * deepest);
+  EXPECT_GE(accepted, 50);
+  EXPECT_GE(refused, 20);
+  EXPECT_LE(deepest, tol);
+}
+
+TEST(SceneCalibration, TheBasePositionMattersAndTheMeasuredGapsAreTheThresholds) {
+  const SceneConfig scene = testing_support::defaultScene();
+  const ReachReport reach = measureReach(scene, 0.1, 0.1);
+  EXPECT_GT(reach.poses, 20);
+  EXPECT_LT(reach.from_nominal, reach.from_best_base) << "the base position matters";
+  EXPECT_GE(reach.from_any_base, reach.from_best_base);
+  EXPECT_GE(reach.from_any_base * 10, reach.poses * 7);
+  // The gap search's answer is a threshold: graspable at it, not a resolution step below.
+  const double res = 0.002;
+  const GapReport gaps = measureGaps(scene, scene.workspaceXMin() + 0.15, 0.04, res);
+  World two(scene, 2);
+  FeasibilityChecker check(two);
+  const double x = gaps.target_x_m, r = scene.object.radius_m;
+  const auto graspable = [&](double gap) {
+    for (double b = scene.base.x_min_m; b <= scene.base.x_max_m + 1e-9; b += 0.04)
+      if (check.grasp({{x, 0.0}, {x, -(2 * r + gap)}}, 0, b, 1).ok) return true;
+    return check.grasp({{x, 0.0}, {x, -(2 * r + gap)}}, 0, scene.base.x_nominal_m, 1).ok;
+  };
+  EXPECT_TRUE(graspable(gaps.side_gap_m));
+  EXPECT_FALSE(graspable(gaps.side_gap_m - 2 * res));
+  EXPECT_GT(gaps.side_gap_m, 0.01);
+  EXPECT_GT(gaps.front45_gap_m, gaps.side_gap_m) << "a neighbour ahead meets the knuckles";
+  EXPECT_GT(gaps.wall_gap_m, 0.01);
 }
 
 }  // namespace

@@ -173,6 +173,28 @@ TEST(Scene, ObjectAtTheGripperCollidesAndHeldObjectIsNotAgainstItsOwnHand) {
   EXPECT_FALSE(r.inCollision()) << r.first_pair;
 }
 
+TEST(Scene, AHeldObjectIsCheckedAgainstEveryLinkButNotTheGripperHoldingIt) {
+  const SceneConfig scene = defaultScene();
+  World world(scene, 3);
+  // MuJoCo's parent filter would hide panda_link6 from a geom in the hand; the held object is
+  // its own body, and World checks it against every link.
+  for (int link = 0; link <= 7; ++link) {
+    const std::string g =
+        link == 0 ? "panda_link0_cylinder" : "panda_link" + std::to_string(link) + "_capsule";
+    EXPECT_TRUE(world.checksPair("object_1", g, 1)) << g;
+  }
+  EXPECT_TRUE(world.checksPair("object_1", "chassis", 1));
+  // The grip: the fingers hold it; on the board the fingers may hit it.
+  EXPECT_FALSE(world.checksPair("object_1", "left_finger", 1));
+  EXPECT_TRUE(world.checksPair("object_1", "left_finger", -1));
+  EXPECT_TRUE(world.checksPair("object_2", "left_finger", 1)) << "another object";
+  // Shelf and other objects: resting contacts on the board, collisions in the hand.
+  EXPECT_FALSE(world.checksPair("object_1", "shelf_board", -1));
+  EXPECT_TRUE(world.checksPair("object_1", "shelf_board", 1));
+  EXPECT_TRUE(world.checksPair("object_1", "object_2", 1));
+  EXPECT_FALSE(world.checksPair("object_1", "object_2", -1));
+}
+
 TEST(Scene, ModelErrorsBecomeUserErrors) {
   EXPECT_THROW(compileMjcf("<mujoco><worldbody><geom type='sphere'/></worldbody>", "bad.xml"),
                UserError);

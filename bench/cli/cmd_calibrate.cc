@@ -46,39 +46,39 @@ Runner addCalibrateCommand(CLI::App& app) {
     json poses = json::array();
     for (size_t i = 0; i < r.pose_x_m.size(); ++i)
       poses.push_back({{"x", r.pose_x_m[i]}, {"y", r.pose_y_m[i]}, {"bases", r.pose_bases[i]}});
-    const json doc = {
-        {"scene", scene.name},
-        {"reach",
-         {{"grid_m", r.grid_m},
-          {"base_step_m", r.base_step_m},
-          {"poses", r.poses},
-          {"nominal_base_x_m", scene.base.x_nominal_m},
-          {"from_nominal", r.from_nominal},
-          {"from_nominal_share", share(r.from_nominal)},
-          {"best_base_x_m", r.best_base_x_m},
-          {"from_best_base", r.from_best_base},
-          {"from_best_base_share", share(r.from_best_base)},
-          {"from_any_base", r.from_any_base},
-          {"from_any_base_share", share(r.from_any_base)},
-          {"base_x_m", r.base_x_m},
-          {"reachable_from", r.reachable_from},
-          {"pose_table", poses}}},
-        {"gaps",
-         {{"target_x_m", g.target_x_m},
-          {"resolution_m", g.resolution_m},
-          {"side_neighbour_m", g.side_gap_m},
-          {"front45_neighbour_m", g.front45_gap_m},
-          {"side_wall_m", g.wall_gap_m}}},
-        {"seconds", seconds}};
+    const json doc = {{"scene", scene.name},
+                      {"reach",
+                       {{"grid_m", r.grid_m},
+                        {"base_step_m", r.base_step_m},
+                        {"poses", r.poses},
+                        {"nominal_base_x_m", scene.base.x_nominal_m},
+                        {"from_nominal", r.from_nominal},
+                        {"from_nominal_share", share(r.from_nominal)},
+                        {"best_base_x_m", r.best_base_x_m},
+                        {"from_best_base", r.from_best_base},
+                        {"from_best_base_share", share(r.from_best_base)},
+                        {"from_any_base", r.from_any_base},
+                        {"from_any_base_share", share(r.from_any_base)},
+                        {"base_x_m", r.base_x_m},
+                        {"reachable_from", r.reachable_from},
+                        {"pose_table", poses}}},
+                      {"gaps",
+                       {{"target_x_m", g.target_x_m},
+                        {"resolution_m", g.resolution_m},
+                        {"side_neighbour_m", g.side_gap_m},
+                        {"front45_neighbour_m", g.front45_gap_m},
+                        {"side_wall_m", g.wall_gap_m}}},
+                      {"seconds", seconds}};
     writeFileAtomically(o->out, doc.dump(1) + "\n");
     std::printf(
         "grasp positions (lone object, %.0f mm grid): %d; graspable from the nominal base (x = "
         "%.3f m): %.1f %%, from the best base (x = %.3f m): %.1f %%, from some base: %.1f %%\n",
         1000 * r.grid_m, r.poses, scene.base.x_nominal_m, 100 * share(r.from_nominal),
         r.best_base_x_m, 100 * share(r.from_best_base), 100 * share(r.from_any_base));
-    std::printf("gap a neighbour must leave: %.1f mm beside, %.1f mm at 45 deg in front; to a "
-                "side wall: %.1f mm (target at x = %.3f m)\n",
-                1000 * g.side_gap_m, 1000 * g.front45_gap_m, 1000 * g.wall_gap_m, g.target_x_m);
+    std::printf(
+        "gap a neighbour must leave: %.1f mm beside, %.1f mm at 45 deg in front; to a "
+        "side wall: %.1f mm (target at x = %.3f m)\n",
+        1000 * g.side_gap_m, 1000 * g.front45_gap_m, 1000 * g.wall_gap_m, g.target_x_m);
     std::fprintf(stderr, "wrote %s (%.0f s)\n", o->out.c_str(), seconds);
     return 0;
   };
