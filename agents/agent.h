@@ -64,31 +64,46 @@ struct AgentInfo {
   std::string name;
   std::string summary;
   AgentFactory make;
+  std::string source;  // the file that registered it (__FILE__)
 };
 
-// All agents, by name. Registration happens at static initialisation (ORTAMP_REGISTER_AGENT).
+// All agents, by name. Registration happens at static initialisation (ORTAMP_REGISTER_AGENT),
+// where nothing can be reported: a name registered twice is kept as a problem, and check(),
+// all() and make() throw it (`ortamp` calls check() at start-up), naming both files.
 class AgentRegistry {
  public:
   static AgentRegistry& instance();
   void add(AgentInfo info);
+  // Throws RegistryError naming both files when a name was registered twice.
+  void check() const;
   std::vector<AgentInfo> all() const;  // sorted by name
-  // Throws UserError naming the known agents when `name` is not one of them.
+  // Throws UserError naming the known agents when `name` is not one of them, and RegistryError
+  // when the agent's name() is not the name it was registered under.
   std::unique_ptr<Agent> make(const std::string& name) const;
   bool contains(const std::string& name) const { return agents_.count(name) > 0; }
 
  private:
   std::map<std::string, AgentInfo> agents_;
+  std::vector<std::string> problems_;
+};
+
+// A mistake in the agents' registrations (a programming error, reported before any episode runs).
+class RegistryError : public std::logic_error {
+ public:
+  explicit RegistryError(const std::string& what) : std::logic_error(what) {}
 };
 
 struct AgentRegistrar {
-  AgentRegistrar(const char* name, const char* summary, AgentFactory make) {
-    AgentRegistry::instance().add({name, summary, std::move(make)});
+  AgentRegistrar(const char* name, const char* summary, AgentFactory make, const char* source) {
+    AgentRegistry::instance().add({name, summary, std::move(make), source});
   }
 };
 
 // The one line that makes an agent known to `ortamp agents`, the bench and the conformance tests.
+// Put the class in an anonymous namespace: two files with the same class name otherwise share
+// one implementation without a word (the One Definition Rule is broken silently).
 #define ORTAMP_REGISTER_AGENT(Class, name, summary)               \
   static const ::ortamp::AgentRegistrar ortamp_registrar_##Class( \
-      name, summary, [] { return std::make_unique<Class>(); })
+      name, summary, [] { return std::make_unique<Class>(); }, __FILE__)
 
 }  // namespace ortamp

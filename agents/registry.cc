@@ -28,10 +28,21 @@ AgentRegistry& AgentRegistry::instance() {
 
 void AgentRegistry::add(AgentInfo info) {
   const std::string name = info.name;
+  const auto it = agents_.find(name);
+  if (it != agents_.end()) {
+    problems_.push_back("agent '" + name + "' is registered twice: in " + it->second.source +
+                        " and in " + info.source + " (give each agent its own name)");
+    return;
+  }
   agents_[name] = std::move(info);
 }
 
+void AgentRegistry::check() const {
+  if (!problems_.empty()) throw RegistryError(problems_.front());
+}
+
 std::vector<AgentInfo> AgentRegistry::all() const {
+  check();
   std::vector<AgentInfo> out;
   for (const auto& [name, info] : agents_) out.push_back(info);
   return out;
@@ -44,7 +55,12 @@ std::unique_ptr<Agent> AgentRegistry::make(const std::string& name) const {
     for (const auto& [n, info] : agents_) known += (known.empty() ? "" : ", ") + n;
     throw UserError("unknown agent '" + name + "' (known: " + known + ")");
   }
-  return it->second.make();
+  check();
+  std::unique_ptr<Agent> agent = it->second.make();
+  if (agent->name() != name)
+    throw RegistryError("agent registered as '" + name + "' in " + it->second.source +
+                        " says its name() is '" + agent->name() + "': make the two the same");
+  return agent;
 }
 
 }  // namespace ortamp

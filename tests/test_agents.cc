@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include "agents/agent.h"
 #include "baselines/vfh_histogram.h"
@@ -145,6 +147,71 @@ TEST(AgentRegistry, ListsTheBaselinesAndRejectsUnknownNames) {
     EXPECT_TRUE(AgentRegistry::instance().contains(name)) << name;
   // The error names the known agents.
   testing_support::expectUserError([] { AgentRegistry::instance().make("alphago"); }, "vfh_plus");
+}
+
+class NamedAgent : public Agent {
+ public:
+  explicit NamedAgent(std::string name) : name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  void reset(uint64_t /*seed*/) override {}
+  Action act(const Observation& /*o*/) override { return {}; }
+
+ private:
+  std::string name_;
+};
+
+TEST(AgentRegistry, ANameRegisteredTwiceIsRefusedNamingBothFiles) {
+  AgentRegistry registry;  // not the global one: the suite's agents stay as they are
+  registry.add({"twin", "first", [] { return std::make_unique<NamedAgent>("twin"); }, "a.cc"});
+  EXPECT_NO_THROW(registry.check());
+  registry.add({"twin", "second", [] { return std::make_unique<NamedAgent>("twin"); }, "b.cc"});
+  try {
+    registry.check();
+    ADD_FAILURE() << "a duplicate name was accepted";
+  } catch (const RegistryError& e) {
+    EXPECT_STREQ(e.what(),
+                 "agent 'twin' is registered twice: in a.cc and in b.cc (give each "
+                 "agent its own name)");
+  }
+  EXPECT_THROW(registry.all(), RegistryError);
+  EXPECT_THROW(registry.make("twin"), RegistryError);
+  // The shipped registry has no such problem, and `ortamp` checks it at start-up.
+  EXPECT_NO_THROW(AgentRegistry::instance().check());
+}
+
+TEST(AgentRegistry, ANameThatDiffersFromTheRegisteredOneIsRefusedAtMake) {
+  AgentRegistry registry;
+  registry.add({"copied", "", [] { return std::make_unique<NamedAgent>("original"); }, "c.cc"});
+  try {
+    registry.make("copied");
+    ADD_FAILURE() << "a name() mismatch was accepted";
+  } catch (const RegistryError& e) {
+    EXPECT_NE(std::string(e.what()).find("registered as 'copied' in c.cc says its name() is "
+                                         "'original'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// The README's "Adding an agent" snippet is the compiled example file, byte for byte (so it
+// builds under -Werror, and its class sits in an anonymous namespace).
+TEST(AgentRegistry, TheReadmeSnippetIsTheCompiledExampleFile) {
+  const auto read = [](const std::string& path) {
+    std::ifstream in(std::string(ORTAMP_SOURCE_DIR) + "/" + path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  const std::string readme = read("README.md"), file = read("baselines/nearest_first.cc");
+  const size_t section = readme.find("### Adding an agent");
+  ASSERT_NE(section, std::string::npos);
+  const size_t open = readme.find("```cpp\n", section);
+  ASSERT_NE(open, std::string::npos);
+  const size_t begin = open + 7, close = readme.find("\n```\n", begin);
+  ASSERT_NE(close, std::string::npos);
+  ASSERT_FALSE(file.empty());
+  EXPECT_EQ(readme.substr(begin, close + 1 - begin), file);
+  EXPECT_NE(file.find("namespace {"), std::string::npos) << "the class must be file-local";
 }
 
 TEST(VfhHistogram, ObstacleInFrontBlocksSectorZeroWithTheRightHalfAngle) {

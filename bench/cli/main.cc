@@ -4,6 +4,7 @@
 #include <map>
 #include <string>
 
+#include "agents/agent.h"
 #include "bench/cli/commands.h"
 #include "sim/errors.h"
 #include "sim/mujoco_guard.h"
@@ -37,6 +38,12 @@ int main(int argc, char** argv) {
     }
   }
   try {
+    ortamp::AgentRegistry::instance().check();
+  } catch (const ortamp::RegistryError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
@@ -56,6 +63,9 @@ int main(int argc, char** argv) {
   } catch (const ortamp::UserError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
+  } catch (const ortamp::RegistryError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: unexpected failure: %s\n", e.what());
     return 1;
