@@ -1,5 +1,6 @@
 // Writers of the bench's output: CSV, summary JSON, the paper's two tables, OMPL's benchmark
 // log, and the plots (by scripts/plot_bench.py). Every file is written atomically.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -85,7 +86,7 @@ std::string meanStd(const Stats& s, int digits) {
 }  // namespace
 
 void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>& records,
-                       double wall_seconds) {
+                       double wall_seconds, const json& run) {
   std::map<std::string, std::map<int, Cell>> cells;
   for (const EpisodeRecord& r : records) {
     Cell& c = cells[r.agent][r.num_objects];
@@ -133,7 +134,10 @@ void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>
       {"jobs", opt.jobs},
       {"instances", opt.fresh ? "generated from seed " + std::to_string(opt.seed)
                               : (opt.instances_dir.empty() ? std::string("bench/instances")
-                                                           : opt.instances_dir)}};
+                                                           : opt.instances_dir)},
+      {"instance_hashes", run.at("instances").at("hashes")},
+      {"params", run.at("params")},
+      {"scene", run.at("scene")}};
   writeFileAtomically(opt.out + "/summary.json", summary.dump(2) + "\n");
 
   // table1.md and table2.md, laid out as the paper's tables: one column per agent per N.
@@ -205,11 +209,17 @@ void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>
     writeFileAtomically(opt.out + name, log.str());
   }
 
+  // The plots: last run's PNGs go first, so a plot that cannot be drawn now never shows old
+  // data beside the new tables. The script says itself what it skipped and why.
+  for (const char* png : {"/planning_time.png", "/attempts.png"})
+    std::remove((opt.out + png).c_str());
   if (opt.plots) {
     const std::string cmd = "/usr/bin/python3 '" + std::string(ORTAMP_SOURCE_DIR) +
-                            "/scripts/plot_bench.py' '" + opt.out + "' 2>&1";
-    if (std::system(cmd.c_str()) != 0)
-      std::fprintf(stderr, "warning: plots not written (needs /usr/bin/python3 with matplotlib)\n");
+                            "/scripts/plot_bench.py' '" + opt.out + "'";
+    const int status = std::system(cmd.c_str());
+    if (status != 0)
+      std::fprintf(stderr, "warning: plots not written (scripts/plot_bench.py exited with %d)\n",
+                   WIFEXITED(status) ? WEXITSTATUS(status) : -1);
   }
 }
 

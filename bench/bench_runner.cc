@@ -1,8 +1,10 @@
 #include "bench/bench_runner.h"
 
+#include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -52,6 +54,7 @@ EpisodeRecord runEpisode(Env& env, Agent& agent, const Instance& inst, int n, in
   r.index = index;
   r.instance_seed = inst.seed;
   r.episode_seed = episodeSeed(inst.seed ^ static_cast<uint64_t>(index));
+  r.instance = inst.objects;
   Observation obs = env.reset(inst, r.episode_seed);
   agent.reset(r.episode_seed);
   std::vector<std::string> codes;
@@ -77,6 +80,7 @@ EpisodeRecord runEpisode(Env& env, Agent& agent, const Instance& inst, int n, in
     const char* code = failureCode(s.info.failure);
     codes.push_back(*code ? code : "-");
     if (*code) r.last_cause = s.info.cause;
+    r.steps.push_back({a.object, a.base, a.place, code, s.info.cause});
     r.success = s.terminated;
     r.relocated = s.info.relocated;
     obs = std::move(s.observation);
@@ -98,9 +102,140 @@ std::string fmtDuration(double s) {
   return buf;
 }
 
+// The bench's own files in an output folder (what --overwrite removes).
+bool isBenchFile(const std::string& name) {
+  static const char* kFiles[] = {"episodes.jsonl", "episodes.csv",      "summary.json", "table1.md",
+                                 "table2.md",      "planning_time.png", "attempts.png"};
+  for (const char* f : kFiles)
+    if (name == f) return true;
+  return name.size() == 12 && name.rfind("ompl_n", 0) == 0 && name.substr(8) == ".log";
+}
+
+// Refuses an output folder whose old results would be lost or mixed; --overwrite removes the
+// bench's own files from it (other files stay).
+void prepareOutputFolder(const BenchOptions& opt) {
+  struct stat st;
+  if (::stat(opt.out.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
+    throw UserError("--out " + opt.out + ": is a file, not a folder");
+  std::vector<std::string> entries;
+  if (DIR* d = ::opendir(opt.out.c_str())) {
+    while (const dirent* e = ::readdir(d))
+      if (std::string(e->d_name) != "." && std::string(e->d_name) != "..")
+        entries.push_back(e->d_name);
+    ::closedir(d);
+  }
+  if (!entries.empty() && !opt.resume && !opt.overwrite)
+    throw UserError("--out " + opt.out +
+                    " is not empty: give --resume to continue the run it holds, or --overwrite "
+                    "to replace its results");
+  if (opt.resume) {
+    std::ifstream journal(opt.out + "/episodes.jsonl");
+    if (!entries.empty() && !journal)
+      throw UserError("--resume: " + opt.out +
+                      " holds no episodes.jsonl to resume from (--overwrite replaces it)");
+  }
+  makeDirectories(opt.out);
+  if (opt.overwrite)
+    for (const std::string& e : entries)
+      if (isBenchFile(e) && std::remove((opt.out + "/" + e).c_str()) != 0)
+        throw UserError(opt.out + "/" + e + ": cannot remove (--overwrite)");
+}
+
+std::string brief(const json& j) {
+  std::string s = j.dump();
+  return s.size() > 120 ? s.substr(0, 117) + "..." : s;
+}
+
+// --resume continues only the run the journal was made from.
+void requireSameRun(const json& old_header, const json& header, const std::string& path) {
+  const std::pair<const char*, json::json_pointer> fields[] = {
+      {"agents", json::json_pointer("/agents")},
+      {"objects", json::json_pointer("/objects")},
+      {"episodes", json::json_pointer("/episodes")},
+      {"instances", json::json_pointer("/instances/hashes")},
+      {"agent parameters", json::json_pointer("/params")},
+      {"scene", json::json_pointer("/scene/hash")}};
+  for (const auto& [what, ptr] : fields) {
+    const json old_value = old_header.contains(ptr) ? old_header.at(ptr) : json(nullptr);
+    if (old_value == header.at(ptr)) continue;
+    std::string detail = brief(old_value) + " there, " + brief(header.at(ptr)) + " now";
+    if (std::string(what) == "instances") {
+      const std::string old_source =
+          old_header.value(json::json_pointer("/instances/source"), std::string("?"));
+      const std::string source = header.at(json::json_pointer("/instances/source"));
+      detail = old_source == source ? "'" + source + "' holds other instances now"
+                                    : "'" + old_source + "' there, '" + source + "' now";
+    }
+    if (std::string(what) == "scene")
+      detail = "'" + old_header.value(json::json_pointer("/scene/path"), std::string("?")) +
+               "' there, '" + header.at(json::json_pointer("/scene/path")).get<std::string>() +
+               "' now";
+    throw UserError("--resume: " + path + " was made with other " + what + " (" + detail +
+                    "); use another --out, or --overwrite to discard it");
+  }
+}
+
 }  // namespace
 
+std::string contentHash(const std::string& text) {
+  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a, 64 bits
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+void parseParamAssignment(const std::string& text, const std::string& option, AgentParams* params) {
+  const size_t eq = text.find('=');
+  const size_t dot = text.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 >= eq ||
+      eq + 1 >= text.size())
+    throw UserError(option + " '" + text +
+                    "': expected AGENT.NAME=VALUE (see ortamp agents --params)");
+  const std::string agent = text.substr(0, dot), name = text.substr(dot + 1, eq - dot - 1);
+  const std::string value = text.substr(eq + 1);
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != value.size() || !std::isfinite(v))
+    throw UserError(option + " '" + text + "': '" + value + "' is not a finite number");
+  if ((*params)[agent].count(name))
+    throw UserError(option + " '" + text + "': " + agent + "." + name + " is given twice");
+  (*params)[agent][name] = v;
+}
+
+void applyParams(Agent& agent, const AgentParams& params) {
+  const auto it = params.find(agent.name());
+  if (it == params.end()) return;
+  for (const auto& [name, value] : it->second) agent.setParam(name, value);
+}
+
+json parseJournalHeader(const std::string& line, const std::string& path) {
+  try {
+    const json j = json::parse(line);
+    if (j.is_object() && j.contains("ortamp_journal")) return j;
+  } catch (const std::exception&) {
+  }
+  throw UserError(path +
+                  ": the first line is not a journal header (a journal from another program or "
+                  "an older ortamp?)");
+}
+
 std::string episodeToJsonLine(const EpisodeRecord& r) {
+  json steps = json::array();
+  for (const StepRecord& s : r.steps)
+    steps.push_back({{"action", {s.object, s.base[0], s.base[1], s.place[0], s.place[1]}},
+                     {"failure", s.failure.empty() ? json(nullptr) : json(s.failure)},
+                     {"cause", s.cause}});
+  json objects = json::array();
+  for (const ObjectXY& p : r.instance) objects.push_back({p.x_m, p.y_m});
   return json{{"agent", r.agent},
               {"N", r.num_objects},
               {"index", r.index},
@@ -114,7 +249,9 @@ std::string episodeToJsonLine(const EpisodeRecord& r) {
               {"queries", r.queries},
               {"failures", r.failures},
               {"last_cause", r.last_cause},
-              {"error", r.error}}
+              {"error", r.error},
+              {"steps", steps},
+              {"instance", objects}}
       .dump();
 }
 
@@ -135,6 +272,23 @@ bool episodeFromJsonLine(const std::string& line, EpisodeRecord* r) {
     r->failures = j.at("failures").get<std::string>();
     r->last_cause = j.at("last_cause").get<std::string>();
     r->error = j.at("error").get<std::string>();
+    r->steps.clear();
+    for (const json& s : j.at("steps")) {
+      const json& a = s.at("action");
+      if (!a.is_array() || a.size() != 5) return false;
+      StepRecord st;
+      st.object = a[0].get<int>();
+      st.base = {a[1].get<double>(), a[2].get<double>()};
+      st.place = {a[3].get<double>(), a[4].get<double>()};
+      st.failure = s.at("failure").is_null() ? "" : s.at("failure").get<std::string>();
+      st.cause = s.at("cause").get<std::string>();
+      r->steps.push_back(st);
+    }
+    r->instance.clear();
+    for (const json& p : j.at("instance")) {
+      if (!p.is_array() || p.size() != 2) return false;
+      r->instance.push_back({p[0].get<double>(), p[1].get<double>()});
+    }
     return true;
   } catch (const std::exception&) {
     return false;  // a line cut short by an interrupted run
@@ -146,10 +300,30 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
   if (opt.episodes < 1) throw UserError("--episodes must be at least 1");
   if (opt.jobs < 1) throw UserError("--jobs must be at least 1");
   if (opt.out.empty()) throw UserError("--out is required");
+  if (opt.resume && opt.overwrite) throw UserError("give either --resume or --overwrite, not both");
+  for (size_t i = 0; i < opt.agents.size(); ++i)
+    for (size_t k = 0; k < i; ++k)
+      if (opt.agents[i] == opt.agents[k])
+        throw UserError("--agents: '" + opt.agents[i] + "' is given twice");
+  for (size_t i = 0; i < opt.objects.size(); ++i)
+    for (size_t k = 0; k < i; ++k)
+      if (opt.objects[i] == opt.objects[k])
+        throw UserError("--objects: " + std::to_string(opt.objects[i]) + " is given twice");
   const AgentRegistry& registry = AgentRegistry::instance();
-  for (const std::string& a : opt.agents) registry.make(a);  // unknown names fail here, at once
-  const SceneConfig scene =
-      opt.scene_path.empty() ? loadDefaultSceneConfig() : loadSceneConfig(opt.scene_path);
+  // Unknown agents and parameters fail here, at once; the values used go into the header.
+  json params_used = json::object();
+  for (const std::string& a : opt.agents) {
+    std::unique_ptr<Agent> agent = registry.make(a);
+    applyParams(*agent, opt.params);
+    params_used[a] = json::object();
+    for (const AgentParam& p : agent->params()) params_used[a][p.name] = p.value;
+  }
+  for (const auto& [agent, values] : opt.params)
+    if (std::find(opt.agents.begin(), opt.agents.end(), agent) == opt.agents.end())
+      throw UserError("--param " + agent + "." + values.begin()->first + ": '" + agent +
+                      "' is not among --agents");
+  const std::string scene_path = opt.scene_path.empty() ? defaultSceneConfigPath() : opt.scene_path;
+  const SceneConfig scene = loadSceneConfig(scene_path);
 
   // The instances: the kept sets, another stored set, or fresh ones from a seed.
   std::map<int, InstanceSet> sets;
@@ -157,6 +331,7 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
   const std::string dir = opt.instances_dir.empty()
                               ? std::string(ORTAMP_SOURCE_DIR) + "/bench/instances"
                               : opt.instances_dir;
+  json instance_hashes = json::object();
   for (int n : opt.objects) {
     if (opt.fresh) {
       sets[n] = generateInstanceSet(scene, n, opt.episodes, opt.seed);
@@ -167,23 +342,48 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
                         std::to_string(sets[n].instances.size()) +
                         " instances, --episodes asks for " + std::to_string(opt.episodes));
     }
+    std::string text;
+    for (int i = 0; i < opt.episodes; ++i) text += instanceToJson(sets[n].instances[i]) + "\n";
+    instance_hashes[std::to_string(n)] = contentHash(text);
     worlds[n] = std::make_shared<const World>(scene, n);
   }
+  const json header = {
+      {"ortamp_journal", 1},
+      {"agents", opt.agents},
+      {"objects", opt.objects},
+      {"episodes", opt.episodes},
+      {"instances",
+       {{"source", opt.fresh ? "generated from seed " + std::to_string(opt.seed) : dir},
+        {"hashes", instance_hashes}}},
+      {"params", params_used},
+      {"scene", {{"path", scene_path}, {"hash", contentHash(readJsonFile(scene_path).dump())}}}};
 
-  makeDirectories(opt.out);
+  prepareOutputFolder(opt);
   const std::string journal_path = opt.out + "/episodes.jsonl";
   std::map<EpisodeKey, EpisodeRecord> done;
   if (opt.resume) {
     std::ifstream in(journal_path);
     std::string line;
-    while (std::getline(in, line)) {
-      EpisodeRecord r;
-      if (episodeFromJsonLine(line, &r)) done[{r.agent, r.num_objects, r.index}] = r;
+    if (in && std::getline(in, line)) {
+      requireSameRun(parseJournalHeader(line, journal_path), header, journal_path);
+      std::vector<std::string> lines;
+      while (std::getline(in, line)) lines.push_back(line);
+      for (size_t k = 0; k < lines.size(); ++k) {
+        EpisodeRecord r;
+        if (episodeFromJsonLine(lines[k], &r)) {
+          done[{r.agent, r.num_objects, r.index}] = r;
+        } else if (k + 1 < lines.size() || !lines[k].empty()) {
+          // The last line cut short is what an interrupted run leaves; anything else is damage.
+          std::fprintf(stderr, "warning: %s line %zu is %s: dropped, its episode runs again\n",
+                       journal_path.c_str(), k + 2,
+                       k + 1 < lines.size() ? "corrupt" : "cut short (an interrupted run)");
+        }
+      }
     }
   }
   // Rewrite the journal with the complete lines only, so a cut-off line never stays behind.
   {
-    std::string text;
+    std::string text = header.dump() + "\n";
     for (const auto& [key, r] : done) text += episodeToJsonLine(r) + "\n";
     writeFileAtomically(journal_path, text);
   }
@@ -218,7 +418,10 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
         auto& env = envs[w.n];
         if (!env) env = std::make_unique<Env>(worlds[w.n]);
         auto& agent = agents[w.agent];
-        if (!agent) agent = registry.make(w.agent);
+        if (!agent) {
+          agent = registry.make(w.agent);
+          applyParams(*agent, opt.params);
+        }
         const EpisodeRecord r =
             runEpisode(*env, *agent, sets[w.n].instances[w.index], w.n, w.index);
         std::lock_guard<std::mutex> lock(mutex);
@@ -255,7 +458,7 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
     for (int n : opt.objects)
       for (int i = 0; i < opt.episodes; ++i) records.push_back(done.at({a, n, i}));
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
-  writeBenchReports(opt, records, wall);
+  writeBenchReports(opt, records, wall, header);
   return records;
 }
 

@@ -1,6 +1,8 @@
 // The bench: deterministic across --jobs, resumable, and its OMPL log is read by OMPL's tools.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -74,26 +76,176 @@ TEST(Bench, JobsDoNotChangeTheResults) {
 TEST(Bench, ResumeSkipsFinishedEpisodesAndSurvivesACutOffLine) {
   const std::string dir = testing_support::tempDir("bench_resume");
   const auto full = runBench(smallBench(dir + "/a", 1));
-  // Keep two finished episodes and half a line, as an interrupted run leaves it.
+  // Keep the header, two finished episodes and half a line, as an interrupted run leaves it.
   std::istringstream journal(readFile(dir + "/a/episodes.jsonl"));
-  std::string l1, l2, l3;
+  std::string l0, l1, l2, l3;
+  std::getline(journal, l0);
   std::getline(journal, l1);
   std::getline(journal, l2);
   std::getline(journal, l3);
   runCommand("mkdir -p " + dir + "/b");
   {
     std::ofstream out(dir + "/b/episodes.jsonl");
-    out << l1 << "\n" << l2 << "\n" << l3.substr(0, l3.size() / 2);
+    out << l0 << "\n" << l1 << "\n" << l2 << "\n" << l3.substr(0, l3.size() / 2);
   }
   BenchOptions o = smallBench(dir + "/b", 1);
   o.resume = true;
+  testing::internal::CaptureStderr();
   const auto resumed = runBench(o);
+  const std::string said = testing::internal::GetCapturedStderr();
+  EXPECT_NE(said.find("line 4 is cut short"), std::string::npos) << said;
   EXPECT_EQ(withoutTimes(resumed), withoutTimes(full));
   // The two kept episodes were not rerun: their lines (timings included) are unchanged.
   const std::string after = readFile(dir + "/b/episodes.jsonl");
   EXPECT_NE(after.find(l1), std::string::npos);
   EXPECT_NE(after.find(l2), std::string::npos);
-  EXPECT_EQ(testing_support::lineCount(after), 6);
+  EXPECT_EQ(testing_support::lineCount(after), 7) << "the header and six episodes";
+  EXPECT_EQ(after.rfind(l0 + "\n", 0), 0u) << "the header stays first";
+}
+
+TEST(Bench, ACorruptMiddleLineIsReportedAndItsEpisodeRunsAgain) {
+  const std::string dir = testing_support::tempDir("bench_corrupt");
+  const auto full = runBench(smallBench(dir, 1));
+  std::string text = readFile(dir + "/episodes.jsonl");
+  const size_t second = text.find('\n', text.find('\n') + 1) + 1;  // line 3: the 2nd episode
+  text.replace(second, 10, "##garbage#");
+  writeFileAtomically(dir + "/episodes.jsonl", text);
+  BenchOptions o = smallBench(dir, 1);
+  o.resume = true;
+  testing::internal::CaptureStderr();
+  const auto resumed = runBench(o);
+  const std::string said = testing::internal::GetCapturedStderr();
+  EXPECT_NE(said.find("episodes.jsonl line 3 is corrupt: dropped, its episode runs again"),
+            std::string::npos)
+      << said;
+  EXPECT_EQ(withoutTimes(resumed), withoutTimes(full));
+  // Only the damaged episode ran again: the others' lines, timings included, are unchanged.
+  const std::string after = readFile(dir + "/episodes.jsonl");
+  std::istringstream lines(text);
+  std::string line;
+  for (int k = 0; std::getline(lines, line); ++k) {
+    if (k == 2) continue;
+    EXPECT_NE(after.find(line + "\n"), std::string::npos) << "line " << k + 1;
+  }
+}
+
+TEST(Bench, ResumeRefusesAJournalMadeFromAnotherRun) {
+  const std::string dir = testing_support::tempDir("bench_mismatch");
+  runBench(smallBench(dir, 1));
+  const std::string before = readFile(dir + "/episodes.jsonl");
+  const auto refuse = [&](BenchOptions o, const std::string& needle) {
+    o.resume = true;
+    testing_support::expectUserError([&] { runBench(o); }, needle);
+    EXPECT_EQ(readFile(dir + "/episodes.jsonl"), before) << needle << ": the journal was touched";
+  };
+  BenchOptions o = smallBench(dir, 1);
+  o.fresh = true;
+  o.seed = 99;  // other instances than the kept set the journal was made from
+  refuse(o, "was made with other instances");
+  o = smallBench(dir, 1);
+  o.agents = {"random", "oracle"};
+  refuse(o, "was made with other agents");
+  o = smallBench(dir, 1);
+  o.episodes = 2;
+  refuse(o, "was made with other episodes");
+  o = smallBench(dir, 1);
+  o.agents = {"random", "oracle"};
+  o.params["oracle"]["max_queries"] = 10;
+  refuse(o, "agents");
+  o = smallBench(dir, 1);
+  o.agents = {"nearest_first", "random"};
+  refuse(o, "agents");
+  // A scene file that differs in one value is another scene.
+  nlohmann::json scene =
+      readJsonFile(std::string(ORTAMP_SOURCE_DIR) + "/scenes/default_scene.json");
+  scene["object"]["obstacle_rgba"][0] = 0.5;
+  writeFileAtomically(dir + "/../scene_mismatch.json", scene.dump());
+  o = smallBench(dir, 1);
+  o.scene_path = dir + "/../scene_mismatch.json";
+  refuse(o, "was made with other scene");
+  // A journal without a header is not resumed either.
+  const std::string no_header = before.substr(before.find('\n') + 1);
+  writeFileAtomically(dir + "/episodes.jsonl", no_header);
+  o = smallBench(dir, 1);
+  o.resume = true;
+  testing_support::expectUserError([&] { runBench(o); }, "not a journal header");
+  // The same run resumes (nothing left to do).
+  writeFileAtomically(dir + "/episodes.jsonl", before);
+  o = smallBench(dir, 1);
+  o.resume = true;
+  EXPECT_EQ(runBench(o).size(), 6u);
+}
+
+TEST(Bench, AUsedOutputFolderIsRefusedUnlessResumedOrOverwritten) {
+  const std::string dir = testing_support::tempDir("bench_used");
+  runBench(smallBench(dir, 1));
+  const std::string before = readFile(dir + "/episodes.jsonl");
+  testing_support::expectUserError([&] { runBench(smallBench(dir, 1)); },
+                                   "is not empty: give --resume");
+  EXPECT_EQ(readFile(dir + "/episodes.jsonl"), before);
+  // --overwrite removes the bench's own files (a stale plot included), not the user's.
+  writeFileAtomically(dir + "/planning_time.png", "stale");
+  writeFileAtomically(dir + "/notes.txt", "mine");
+  BenchOptions o = smallBench(dir, 1);
+  o.overwrite = true;
+  o.agents = {"random"};
+  runBench(o);
+  EXPECT_NE(::access((dir + "/planning_time.png").c_str(), F_OK), 0) << "a stale plot stayed";
+  EXPECT_EQ(readFile(dir + "/notes.txt"), "mine");
+  EXPECT_EQ(testing_support::lineCount(readFile(dir + "/episodes.jsonl")), 4);
+  EXPECT_EQ(readFile(dir + "/table1.md").find("nearest_first"), std::string::npos);
+  o.resume = true;
+  testing_support::expectUserError([&] { runBench(o); }, "either --resume or --overwrite");
+  // A folder of other things, without a journal, is not resumed into either.
+  const std::string other = testing_support::tempDir("bench_other");
+  writeFileAtomically(other + "/notes.txt", "mine");
+  o = smallBench(other, 1);
+  o.resume = true;
+  testing_support::expectUserError([&] { runBench(o); }, "holds no episodes.jsonl");
+  o = smallBench(other + "/notes.txt", 1);
+  testing_support::expectUserError([&] { runBench(o); }, "is a file, not a folder");
+}
+
+TEST(Bench, TheJournalHeaderSaysWhatTheRunWasMadeFrom) {
+  const std::string dir = testing_support::tempDir("bench_header");
+  BenchOptions o = smallBench(dir, 1);
+  o.params["nearest_first"] = {};
+  runBench(o);
+  std::istringstream journal(readFile(dir + "/episodes.jsonl"));
+  std::string line;
+  std::getline(journal, line);
+  const nlohmann::json h = parseJournalHeader(line, "journal");
+  EXPECT_EQ(h.at("agents"), nlohmann::json({"random", "nearest_first"}));
+  EXPECT_EQ(h.at("objects"), nlohmann::json({5}));
+  EXPECT_EQ(h.at("episodes"), 3);
+  EXPECT_EQ(h.at("instances").at("hashes").at("5").get<std::string>().rfind("fnv1a64:", 0), 0u);
+  EXPECT_TRUE(h.at("params").at("random").is_object());
+  EXPECT_EQ(h.at("scene").at("hash").get<std::string>().size(), 24u);
+  const nlohmann::json summary = readJsonFile(dir + "/summary.json");
+  EXPECT_EQ(summary.at("params"), h.at("params"));
+  EXPECT_EQ(summary.at("instance_hashes"), h.at("instances").at("hashes"));
+}
+
+TEST(Bench, PlotsThatCannotBeDrawnAreSkippedInOneLine) {
+  const std::string dir = testing_support::tempDir("bench_plots");
+  // No successful episode: planning time has nothing for its log axis; attempts can be drawn.
+  writeFileAtomically(dir + "/episodes.csv",
+                      "agent,N,index,instance_seed,episode_seed,success,attempts,relocated,"
+                      "planning_ms,env_ms,queries,failures,last_cause,error\n"
+                      "random,5,0,1,2,0,5,0,1.5,2.0,0,\"i\",\"x\",\"\"\n"
+                      "random,5,1,1,2,0,4,0,1.5,2.0,0,\"i\",\"x\",\"\"\n");
+  writeFileAtomically(dir + "/planning_time.png", "stale");
+  const auto r = runCommand("/usr/bin/python3 " + std::string(ORTAMP_SOURCE_DIR) +
+                            "/scripts/plot_bench.py " + dir);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("Traceback"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output, "plot_bench: planning_time.png not drawn: no successful episode to plot\n");
+  EXPECT_NE(::access((dir + "/planning_time.png").c_str(), F_OK), 0) << "the stale plot stayed";
+  EXPECT_EQ(::access((dir + "/attempts.png").c_str(), F_OK), 0);
+  const auto missing = runCommand("/usr/bin/python3 " + std::string(ORTAMP_SOURCE_DIR) +
+                                  "/scripts/plot_bench.py " + dir + "/nowhere");
+  EXPECT_EQ(missing.status, 2) << missing.output;
+  EXPECT_EQ(testing_support::lineCount(missing.output), 1) << missing.output;
 }
 
 TEST(Bench, OmplBenchmarkStatisticsReadsTheLog) {
@@ -117,6 +269,12 @@ TEST(Bench, BadOptionsAreUserErrors) {
   EXPECT_THROW(runBench(o), UserError) << "more episodes than the kept set holds";
   o.episodes = 0;
   EXPECT_THROW(runBench(o), UserError);
+  o = smallBench(testing_support::tempDir("bench_bad3"), 1);
+  o.agents = {"random", "random"};
+  testing_support::expectUserError([&] { runBench(o); }, "--agents: 'random' is given twice");
+  o = smallBench(testing_support::tempDir("bench_bad4"), 1);
+  o.objects = {5, 5};
+  testing_support::expectUserError([&] { runBench(o); }, "--objects: 5 is given twice");
 }
 
 }  // namespace

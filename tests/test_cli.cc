@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <mujoco/mujoco.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -144,6 +145,22 @@ TEST(Cli, PlayRejectsBadActionsWithOneLine) {
     EXPECT_EQ(lineCount(r.output), 1) << r.output;
     EXPECT_NE(r.output.find(needle), std::string::npos) << r.output;
   }
+}
+
+TEST(Cli, RenderEpisodeRemovesAnEarlierEpisodesFrames) {
+  const std::string dir = testing_support::tempDir("cli_render_episode");
+  // What a longer earlier episode left: its last frames; a file of the user's stays.
+  for (const char* f : {"frame_37.png", "frame_99.png", "steps.jsonl", "frame_notes.txt"})
+    writeFileAtomically(dir + "/" + f, "old");
+  const std::string set = std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json";
+  const auto r = runCommand("timeout 300 " + kCli + " render-episode --agent nearest_first " +
+                            "--instance " + set + " --index 0 --width 96 --height 72 --out " + dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(::access((dir + "/frame_37.png").c_str(), F_OK), 0) << "a stale frame stayed";
+  EXPECT_NE(::access((dir + "/frame_99.png").c_str(), F_OK), 0) << "a stale frame stayed";
+  EXPECT_EQ(::access((dir + "/frame_00.png").c_str(), F_OK), 0);
+  EXPECT_EQ(::access((dir + "/contact_sheet.png").c_str(), F_OK), 0);
+  EXPECT_EQ(::access((dir + "/frame_notes.txt").c_str(), F_OK), 0) << "not ours to remove";
 }
 
 struct BadCase {

@@ -43,6 +43,7 @@ Runner addBenchCommand(CLI::App& app) {
     std::string agents = "vfh_plus,random,oracle";
     std::string objects = "5,10,15";
     BenchOptions bench;
+    std::vector<std::string> params;
     bool seed_given = false;
     bool no_plots = false;
   };
@@ -58,7 +59,13 @@ Runner addBenchCommand(CLI::App& app) {
   app.add_option("--jobs", o->bench.jobs, "episodes run in parallel (results identical)")
       ->check(CLI::PositiveNumber);
   app.add_option("--out", o->bench.out, "output folder")->required();
-  app.add_flag("--resume", o->bench.resume, "continue an interrupted run in --out");
+  app.add_flag("--resume", o->bench.resume,
+               "continue the interrupted run in --out (its journal must match this run)");
+  app.add_flag(
+      "--overwrite", o->bench.overwrite,
+      "replace the bench's files in a used --out (without it, a non-empty --out is refused)");
+  app.add_option("--param", o->params,
+                 "agent setting AGENT.NAME=VALUE, repeatable (see ortamp agents --params)");
   app.add_flag("--no-plots", o->no_plots, "skip the PNG plots");
   app.add_option("--scene", o->bench.scene_path, "scene configuration JSON");
   return [o] {
@@ -69,6 +76,7 @@ Runner addBenchCommand(CLI::App& app) {
       throw UserError("give either --instances or --seed, not both");
     b.fresh = o->seed_given;
     b.plots = !o->no_plots;
+    for (const std::string& p : o->params) parseParamAssignment(p, "--param", &b.params);
     runBench(b);
     std::fprintf(stderr, "wrote %s/{table1.md,table2.md,episodes.csv,summary.json,ompl_n*.log}\n",
                  b.out.c_str());

@@ -1,5 +1,7 @@
 // `ortamp render-episode`: runs an agent on one instance and renders the robot at its planned
 // configurations, one PNG per sub-action (like the paper's Fig. 8), plus a contact sheet.
+#include <dirent.h>
+
 #include <cstdio>
 #include <memory>
 
@@ -41,6 +43,24 @@ cv::Mat contactSheet(const std::vector<Frame>& frames, int columns) {
   return sheet;
 }
 
+// A longer earlier episode in the same folder must not leave its last frames beside this one's.
+void removeStaleFrames(const std::string& dir) {
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return;
+  std::vector<std::string> stale;
+  while (const dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    const bool frame = name.size() > 10 && name.rfind("frame_", 0) == 0 &&
+                       name.compare(name.size() - 4, 4, ".png") == 0 &&
+                       name.find_first_not_of("0123456789", 6) == name.size() - 4;
+    if (frame || name == "contact_sheet.png" || name == "steps.jsonl") stale.push_back(name);
+  }
+  ::closedir(d);
+  for (const std::string& name : stale)
+    if (std::remove((dir + "/" + name).c_str()) != 0)
+      throw UserError(dir + "/" + name + ": cannot remove the earlier episode's file");
+}
+
 }  // namespace
 
 Runner addRenderEpisodeCommand(CLI::App& app) {
@@ -67,6 +87,7 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
     const Instance inst = o->source.load(scene);
     std::unique_ptr<Agent> agent = AgentRegistry::instance().make(o->agent);
     makeDirectories(o->out);
+    removeStaleFrames(o->out);
     auto world = std::make_shared<const World>(scene, inst.numObjects());
     Env env(world);
     env.setRecordMotions(true);
