@@ -165,16 +165,28 @@ json instanceJson(const Instance& inst) {
           {"objects", objects}};
 }
 
+// A file's "format", when it gives one, must be the one this reader knows.
+void requireFormat(const json& j, const char* format, const std::string& where) {
+  if (!j.contains("format")) return;
+  if (!j.at("format").is_string() || j.at("format").get<std::string>() != format)
+    throw UserError(where + ": unknown format " + j.at("format").dump() + " (this ortamp reads '" +
+                    format + "')");
+}
+
+uint64_t seedOf(const json& j, const std::string& where) {
+  // nlohmann keeps a non-negative integer as unsigned; a negative one is never a seed.
+  if (!j.at("seed").is_number_unsigned())
+    throw UserError(where + ": 'seed' must be an integer from 0 to 2^64 - 1");
+  return j.at("seed").get<uint64_t>();
+}
+
 Instance instanceFromJson(const SceneConfig& scene, const json& j, const std::string& where) {
   if (!j.is_object()) throw UserError(where + ": an instance must be a JSON object");
+  requireFormat(j, "ortamp-instance/1", where);
   if (!j.contains("objects") || !j.at("objects").is_array())
     throw UserError(where + ": missing array 'objects'");
   Instance inst;
-  if (j.contains("seed")) {
-    if (!j.at("seed").is_number_unsigned() && !j.at("seed").is_number_integer())
-      throw UserError(where + ": 'seed' must be a non-negative integer");
-    inst.seed = j.at("seed").get<uint64_t>();
-  }
+  if (j.contains("seed")) inst.seed = seedOf(j, where);
   if (j.contains("attempts") && j.at("attempts").is_number_integer())
     inst.attempts = j.at("attempts").get<int>();
   int k = 0;
@@ -199,7 +211,7 @@ Instance instanceFromJsonText(const SceneConfig& scene, const std::string& text,
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error&) {
+  } catch (const json::exception&) {
     throw UserError(where + ": malformed JSON");
   }
   return instanceFromJson(scene, j, where);
@@ -231,9 +243,20 @@ InstanceSet readInstanceSetFile(const SceneConfig& scene, const std::string& pat
   const json j = readJsonFile(path);
   if (!j.is_object() || !j.contains("instances") || !j.at("instances").is_array())
     throw UserError(path + ": not an instance set (missing array 'instances')");
+  requireFormat(j, "ortamp-instance-set/1", path);
   InstanceSet set;
   set.num_objects = requireInt(j, "num_objects", path);
-  if (j.contains("seed")) set.seed = j.at("seed").get<uint64_t>();
+  if (set.num_objects < 1) throw UserError(path + ": 'num_objects' must be at least 1");
+  // A set named like the bench's files (nNN.json) must hold that N.
+  const std::string base = path.substr(path.find_last_of('/') + 1);
+  if (base.size() >= 7 && base.size() <= 12 && base[0] == 'n' &&
+      base.compare(base.size() - 5, 5, ".json") == 0 &&
+      base.find_first_not_of("0123456789", 1) == base.size() - 5 &&
+      std::stoi(base.substr(1, base.size() - 6)) != set.num_objects)
+    throw UserError(path + ": the file is named for N = " +
+                    std::to_string(std::stoi(base.substr(1, base.size() - 6))) +
+                    " but holds N = " + std::to_string(set.num_objects));
+  if (j.contains("seed")) set.seed = seedOf(j, path);
   int k = 0;
   for (const json& ij : j.at("instances")) {
     Instance inst = instanceFromJson(scene, ij, path + ": instance " + std::to_string(k++));
@@ -244,6 +267,11 @@ InstanceSet readInstanceSetFile(const SceneConfig& scene, const std::string& pat
     set.instances.push_back(std::move(inst));
   }
   if (set.instances.empty()) throw UserError(path + ": the instance set is empty");
+  if (j.contains("count") &&
+      (!j.at("count").is_number_integer() ||
+       j.at("count").get<int64_t>() != static_cast<int64_t>(set.instances.size())))
+    throw UserError(path + ": 'count' says " + j.at("count").dump() + " but the set holds " +
+                    std::to_string(set.instances.size()) + " instances");
   return set;
 }
 

@@ -14,14 +14,18 @@
 namespace ortamp {
 
 nlohmann::json readJsonFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw UserError(path + ": is a folder, not a JSON file");
   std::ifstream in(path);
   if (!in) throw UserError(path + ": cannot open file");
   std::stringstream text;
   text << in.rdbuf();
   try {
     return nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::parse_error& e) {
-    // nlohmann's message carries the byte position; keep it on one line.
+  } catch (const nlohmann::json::exception& e) {
+    // A syntax error, or a number too large for a double (1e999). nlohmann's message carries
+    // the byte position; keep it on one line.
     std::string msg = e.what();
     for (char& c : msg)
       if (c == '\n') c = ' ';

@@ -1,6 +1,7 @@
 #include "sim/scene_config.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <set>
 
@@ -73,6 +74,102 @@ class Section {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
+// The documented range of every key: a value outside is refused with the key's name, so a scene
+// that parses but makes no sense (a tolerance of 1e308 m: nothing ever collides; a workspace of
+// 1e308 m: an allocation of max_size()) never reaches the world. Lengths are positive and below a
+// few metres, tolerances at most millimetres, joint limits within +-2 pi (ordered, home inside:
+// checked above), colours in [0, 1], counts at least 1. A test mutates every key of the default
+// scene to out-of-range, wrong-type and missing values and expects each one refused.
+class RangeCheck {
+ public:
+  RangeCheck(const json& root, const std::string& path) : root_(root), path_(path) {}
+  // Every element of key (a number or an array of numbers) within [lo, hi], in `unit`.
+  // What is missing or of the wrong type was refused by the sections already; skipped here.
+  void operator()(const char* section, const char* key, double lo, double hi, const char* unit,
+                  bool lo_open = false) const {
+    if (!root_.contains(section) || !root_.at(section).is_object() ||
+        !root_.at(section).contains(key))
+      return;
+    const json& v = root_.at(section).at(key);
+    if (v.is_number()) return one(section, key, "", v.get<double>(), lo, hi, unit, lo_open);
+    if (!v.is_array()) return;
+    for (size_t i = 0; i < v.size(); ++i)
+      if (v[i].is_number())
+        one(section, key, "[" + std::to_string(i) + "]", v[i].get<double>(), lo, hi, unit, lo_open);
+  }
+
+ private:
+  void one(const char* section, const char* key, const std::string& at, double v, double lo,
+           double hi, const char* unit, bool lo_open) const {
+    if ((lo_open ? v > lo : v >= lo) && v <= hi) return;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, " = %g is outside %s%g, %g] %s", v, lo_open ? "(" : "[", lo, hi,
+                  unit);
+    throw UserError(path_ + ": section '" + section + "': '" + key + "'" + at + buf);
+  }
+  const json& root_;
+  std::string path_;
+};
+
+void checkRanges(const json& root, const std::string& path) {
+  if (root.contains("name") && !root.at("name").is_string())
+    throw UserError(path + ": 'name' must be a string");
+  const RangeCheck range(root, path);
+  const double two_pi = 2 * M_PI;
+  range("arm", "dh_a_m", -1, 1, "m");
+  range("arm", "dh_d_m", -1, 1, "m");
+  range("arm", "dh_alpha_rad", -M_PI, M_PI, "rad");
+  range("arm", "flange_d_m", 0, 0.5, "m");
+  range("arm", "q_min_rad", -two_pi, two_pi, "rad");
+  range("arm", "q_max_rad", -two_pi, two_pi, "rad");
+  range("arm", "q_home_rad", -two_pi, two_pi, "rad");
+  range("arm", "mount_in_base_m", -2, 2, "m");
+  range("arm", "link_radius_m", 0, 0.3, "m", true);
+  range("gripper", "stroke_m", 0, 0.3, "m", true);
+  range("gripper", "flange_to_tcp_m", 0, 0.5, "m", true);
+  range("gripper", "palm_length_m", 0, 0.5, "m", true);
+  range("gripper", "palm_half_m", 0, 0.3, "m", true);
+  range("gripper", "finger_half_m", 0, 0.1, "m", true);
+  range("base", "size_m", 0, 3, "m", true);
+  range("base", "wheel_radius_m", 0, 0.5, "m", true);
+  range("base", "x_min_m", -5, 5, "m");
+  range("base", "x_max_m", -5, 5, "m");
+  range("base", "x_nominal_m", -5, 5, "m");
+  range("base", "shelf_gap_min_m", 0, 1, "m");
+  range("shelf", "front_x_m", 0, 5, "m", true);
+  range("shelf", "workspace_width_m", 0, 3, "m", true);
+  range("shelf", "workspace_depth_m", 0, 3, "m", true);
+  range("shelf", "board_top_z_m", 0, 2, "m", true);
+  range("shelf", "board_thickness_m", 0, 0.2, "m", true);
+  range("shelf", "clear_height_m", 0, 2, "m", true);
+  range("shelf", "wall_thickness_m", 0, 0.2, "m", true);
+  range("object", "radius_m", 0.005, 0.2, "m");
+  range("object", "height_m", 0.01, 1, "m");
+  range("object", "clearance_m", 0, 0.2, "m");
+  range("object", "grasp_height_m", 0, 1, "m", true);
+  range("object", "target_rgba", 0, 1, "(colour)");
+  range("object", "obstacle_rgba", 0, 1, "(colour)");
+  range("corridor", "yaw_min_deg", -90, 90, "deg");
+  range("corridor", "yaw_max_deg", -90, 90, "deg");
+  range("corridor", "yaw_step_deg", 1, 90, "deg");
+  range("corridor", "half_width_m", 0, 0.3, "m", true);
+  range("render", "offscreen_width_px", 16, 8192, "px");
+  range("render", "offscreen_height_px", 16, 8192, "px");
+  range("env", "base_command_min_m", -5, 5, "m");
+  range("env", "base_command_max_m", -5, 5, "m");
+  range("env", "pregrasp_clearance_m", 0, 0.5, "m", true);
+  range("env", "line_step_m", 0.0005, 0.01, "m");
+  range("env", "max_joint_step_rad", 0, M_PI, "rad", true);
+  range("env", "waypoint_spacing_m", 0.0005, 0.01, "m");
+  range("env", "collision_tolerance_m", 0, 0.005, "m", true);
+  range("env", "planner_max_checks", 1, 1e7, "checks");
+  range("env", "planner_time_limit_s", 0, 600, "s", true);
+  for (const char* r : {"reward_success", "reward_relocation", "reward_fail_i", "reward_fail_ii",
+                        "reward_fail_iii", "reward_fail_iv", "reward_truncation"})
+    range("env", r, -1e6, 1e6, "");
+  range("env", "max_actions", 0, 1000, "actions (0: N)");
+}
+
 }  // namespace
 
 std::vector<double> CorridorConfig::yaws() const {
@@ -104,7 +201,7 @@ SceneConfig loadSceneConfig(const std::string& path) {
       throw UserError(arm.context() + ": q_min_rad[" + std::to_string(i) + "] must be < q_max_rad");
     if (c.arm.q_home_rad[i] < c.arm.q_min_rad[i] || c.arm.q_home_rad[i] > c.arm.q_max_rad[i])
       throw UserError(arm.context() + ": q_home_rad[" + std::to_string(i) +
-                      "] is outside the joint limits");
+                      "] is outside the joint limits [q_min_rad, q_max_rad]");
   }
   arm.finish();
 
@@ -138,7 +235,9 @@ SceneConfig loadSceneConfig(const std::string& path) {
   c.shelf.wall_thickness_m = shelf.positive("wall_thickness_m");
   shelf.finish();
   if (c.base.x_max_m + 0.5 * c.base.size_m[0] + c.base.shelf_gap_min_m > c.shelf.front_x_m + 1e-9)
-    throw UserError(path + ": base x_max_m brings the chassis closer to the shelf than allowed");
+    throw UserError(path +
+                    ": base x_max_m + size_m[0] / 2 + shelf_gap_min_m reaches past shelf "
+                    "front_x_m: the chassis comes closer to the shelf than allowed");
 
   Section obj(root, "object", path);
   c.object.radius_m = obj.positive("radius_m");
@@ -150,7 +249,9 @@ SceneConfig loadSceneConfig(const std::string& path) {
   obj.finish();
   if (c.object.clearance_m < 0) throw UserError(obj.context() + ": clearance_m must be >= 0");
   if (c.object.height_m >= c.shelf.clear_height_m)
-    throw UserError(path + ": objects are taller than the free height of the shelf");
+    throw UserError(path +
+                    ": object height_m is not below shelf clear_height_m: objects are taller "
+                    "than the free height of the shelf");
 
   Section cor(root, "corridor", path);
   c.corridor.yaw_min_rad = cor.number("yaw_min_deg") * kDegToRad;
@@ -166,7 +267,8 @@ SceneConfig loadSceneConfig(const std::string& path) {
   c.render.offscreen_height_px = ren.integer("offscreen_height_px");
   ren.finish();
   if (c.render.offscreen_width_px < 16 || c.render.offscreen_height_px < 16)
-    throw UserError(ren.context() + ": offscreen size must be at least 16 x 16");
+    throw UserError(ren.context() +
+                    ": offscreen_width_px and offscreen_height_px must be at least 16");
 
   Section env(root, "env", path);
   EnvConfig& e = c.env;
@@ -198,14 +300,22 @@ SceneConfig loadSceneConfig(const std::string& path) {
   // Earlier failures cost more: |(i)| > |(ii)| > |(iii)| > |(iv)|, all negative.
   if (!(e.reward_fail_i < e.reward_fail_ii && e.reward_fail_ii < e.reward_fail_iii &&
         e.reward_fail_iii < e.reward_fail_iv && e.reward_fail_iv < 0))
-    throw UserError(env.context() +
-                    ": failure rewards must be negative and ordered |i| > |ii| > |iii| > |iv|");
+    throw UserError(
+        env.context() +
+        ": failure rewards reward_fail_i, reward_fail_ii, reward_fail_iii, reward_fail_iv must be "
+        "negative and ordered "
+        "|i| > |ii| > |iii| > |iv|");
 
   for (const auto& item : root.items()) {
     static const std::set<std::string> known = {"name",   "arm",      "gripper", "base", "shelf",
                                                 "object", "corridor", "render",  "env"};
     if (!known.count(item.key())) throw UserError(path + ": unknown section '" + item.key() + "'");
   }
+  checkRanges(root, path);
+  if (c.object.grasp_height_m > c.object.height_m)
+    throw UserError(path +
+                    ": section 'object': 'grasp_height_m' is above the object's top "
+                    "('height_m')");
   return c;
 }
 

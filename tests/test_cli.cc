@@ -163,6 +163,151 @@ TEST(Cli, RenderEpisodeRemovesAnEarlierEpisodesFrames) {
   EXPECT_EQ(::access((dir + "/frame_notes.txt").c_str(), F_OK), 0) << "not ours to remove";
 }
 
+// Every leaf of a JSON document: its path, and the object key it sits under (an array element's
+// key is its array's).
+void leaves(const nlohmann::json& j, const nlohmann::json::json_pointer& at, const std::string& key,
+            std::vector<std::pair<nlohmann::json::json_pointer, std::string>>* out) {
+  if (j.is_object()) {
+    for (const auto& item : j.items()) leaves(item.value(), at / item.key(), item.key(), out);
+  } else if (j.is_array()) {
+    out->push_back({at, key});  // the array itself (replaced by a number, removed)
+    for (size_t i = 0; i < j.size(); ++i) leaves(j[i], at / i, key, out);
+  } else {
+    out->push_back({at, key});
+  }
+}
+
+// One change to one key: out of range, wrong type, or missing.
+std::vector<std::pair<std::string, nlohmann::json>> mutationsOf(
+    const nlohmann::json& doc, const nlohmann::json::json_pointer& at) {
+  std::vector<std::pair<std::string, nlohmann::json>> out;
+  for (const nlohmann::json& v :
+       {nlohmann::json(1e308), nlohmann::json(-1e308), nlohmann::json(-1), nlohmann::json("x")}) {
+    nlohmann::json m = doc;
+    m[at] = v;
+    out.push_back({at.to_string() + " = " + v.dump(), m});
+  }
+  nlohmann::json m = doc;
+  if (m[at.parent_pointer()].is_array())
+    m[at.parent_pointer()].erase(std::stoul(at.back()));
+  else
+    m[at.parent_pointer()].erase(at.back());
+  out.push_back({at.to_string() + " missing", m});
+  return out;
+}
+
+// A scene or instance change that was accepted must be harmless: an episode step runs on it.
+void expectHarmless(const SceneConfig& scene, const Instance* instance, const std::string& what) {
+  try {
+    const Instance inst = instance ? *instance : generateInstance(scene, 3, 1);
+    Env env(std::make_shared<const World>(scene, inst.numObjects()));
+    env.reset(inst, 0);
+    Action a;
+    a.object = inst.numObjects() > 1 ? 1 : 0;
+    env.step(a);
+  } catch (const UserError&) {
+    // refused later, in words: also fine
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << what << " was accepted and then failed: " << e.what();
+  }
+}
+
+TEST(Cli, EveryKeyOfTheDefaultSceneIsRangeCheckedByName) {
+  const std::string dir = testing_support::tempDir("scene_mutations");
+  const nlohmann::json scene =
+      readJsonFile(std::string(ORTAMP_SOURCE_DIR) + "/scenes/default_scene.json");
+  std::vector<std::pair<nlohmann::json::json_pointer, std::string>> keys;
+  leaves(scene, nlohmann::json::json_pointer(), "", &keys);
+  ASSERT_GT(keys.size(), 100u);
+  int refused = 0, accepted = 0;
+  for (const auto& [at, key] : keys)
+    for (const auto& [what, doc] : mutationsOf(scene, at)) {
+      const std::string path = dir + "/scene.json";
+      writeFileAtomically(path, doc.dump());
+      try {
+        const SceneConfig c = loadSceneConfig(path);
+        ++accepted;
+        expectHarmless(c, nullptr, what);
+      } catch (const UserError& e) {
+        ++refused;
+        const std::string msg = e.what();
+        EXPECT_EQ(msg.find('\n'), std::string::npos) << what << ": " << msg;
+        if (key.empty()) continue;
+        EXPECT_NE(msg.find(key), std::string::npos) << what << ": " << msg;
+      }
+    }
+  // Out of range (1e308, -1e308) and wrong type are refused for every key (checked below); -1
+  // may be in range (a DH offset of -1 m, a reward), and a missing name is no harm: those ran an
+  // episode step above.
+  EXPECT_GT(refused, static_cast<int>(3 * keys.size()));
+  EXPECT_LT(accepted, static_cast<int>(keys.size())) << "most -1 values are out of range";
+  for (const auto& [at, key] : keys)
+    for (const nlohmann::json& v :
+         {nlohmann::json(1e308), nlohmann::json(-1e308), nlohmann::json("x")}) {
+      nlohmann::json m = scene;
+      m[at] = v;
+      writeFileAtomically(dir + "/scene.json", m.dump());
+      if (at.to_string() == "/name" && v.is_string()) continue;
+      EXPECT_THROW(loadSceneConfig(dir + "/scene.json"), UserError) << at.to_string() << " = " << v;
+    }
+}
+
+TEST(Cli, EveryKeyOfAnInstanceFileIsCheckedAtLoad) {
+  const std::string dir = testing_support::tempDir("instance_mutations");
+  const SceneConfig scene = testing_support::defaultScene();
+  const InstanceSet kept =
+      readInstanceSetFile(scene, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json");
+  InstanceSet small = kept;
+  small.instances.resize(2);
+  const nlohmann::json set = nlohmann::json::parse(instanceSetToJson(small));
+  const nlohmann::json one = nlohmann::json::parse(instanceToJson(kept.instances[0]));
+  int refused = 0;
+  for (const bool is_set : {true, false}) {
+    const nlohmann::json& doc = is_set ? set : one;
+    std::vector<std::pair<nlohmann::json::json_pointer, std::string>> keys;
+    leaves(doc, nlohmann::json::json_pointer(), "", &keys);
+    for (const auto& [at, key] : keys)
+      for (const auto& [what, m] : mutationsOf(doc, at)) {
+        const std::string path = dir + "/n05.json";
+        writeFileAtomically(path, m.dump());
+        try {
+          if (is_set) {
+            const InstanceSet s = readInstanceSetFile(scene, path);
+            expectHarmless(scene, &s.instances[0], what);
+          } else {
+            const Instance i = readInstanceFile(scene, path);
+            expectHarmless(scene, &i, what);
+          }
+        } catch (const UserError& e) {
+          ++refused;
+          EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << what;
+          EXPECT_EQ(std::string(e.what()).rfind(path, 0), 0u) << what << ": " << e.what();
+        }
+      }
+  }
+  EXPECT_GT(refused, 60);
+  // The checks the issue names: N against the file's name, count, format, a number too large.
+  nlohmann::json m = set;
+  writeFileAtomically(dir + "/n07.json", m.dump());
+  testing_support::expectUserError([&] { readInstanceSetFile(scene, dir + "/n07.json"); },
+                                   "named for N = 7 but holds N = 5");
+  m["count"] = 3;
+  writeFileAtomically(dir + "/set.json", m.dump());
+  testing_support::expectUserError([&] { readInstanceSetFile(scene, dir + "/set.json"); },
+                                   "'count' says 3 but the set holds 2 instances");
+  m = set;
+  m["format"] = "ortamp-instance-set/9";
+  writeFileAtomically(dir + "/set.json", m.dump());
+  testing_support::expectUserError([&] { readInstanceSetFile(scene, dir + "/set.json"); },
+                                   "unknown format \"ortamp-instance-set/9\"");
+  std::string text = instanceToJson(kept.instances[0]);
+  const size_t x = text.find("\"x\": ") + 5;
+  text.replace(x, text.find(',', x) - x, "1e999");
+  writeFileAtomically(dir + "/big.json", text);
+  testing_support::expectUserError([&] { readInstanceFile(scene, dir + "/big.json"); },
+                                   "number overflow");
+}
+
 struct BadCase {
   const char* args;
   const char* needle;
@@ -187,12 +332,39 @@ TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
       {"export --instance BENCH --index 99 --out x.xml", "--index 99"},
       {"instances --objects 5,x --out OUT", "'x' is not a positive integer"},
       {"instances --objects 5 --count 0 --out OUT", "count"},
-      {"render --objects 5 --out /nonexistent/dir/x.png", "cannot write"},
+      {"render --objects 5 --out /nonexistent/dir/x.png", "folder /nonexistent/dir does not exist"},
       {"bench --agents nope --out OUT", "unknown agent 'nope'"},
       {"bench --agents random --objects 7 --out OUT", "n07.json: cannot open"},
       {"bench --agents random --seed 4 --instances OUT --out OUT", "not both"},
       {"bench --agents random --episodes 0 --out OUT", "episodes"},
       {"render-episode --agent nope --objects 5 --out OUT", "unknown agent 'nope'"},
+      // Ranges in words, not CLI11's 300 digits; no seed wraps to 2^64 - 1.
+      {"instances --count -3 --out OUT", "--count: must be at least 1, got -3"},
+      {"bench --agents random --jobs 0 --out OUT", "--jobs: must be at least 1, got 0"},
+      {"render --instance BENCH --index -1 --out x.png", "--index: must be at least 0, got -1"},
+      {"render --objects 5 --distance -1 --out x.png", "--distance: must be greater than 0"},
+      {"render --objects 5 --elevation 100 --out x.png", "--elevation: must be in [-90, 90]"},
+      {"instances --seed -1 --out OUT", "--seed: must be an integer from 0 to"},
+      {"bench --agents random --seed 18446744073709551616 --out OUT", "--seed: must be"},
+      {"render-episode --agent random --objects 5 --episode-seed -5 --out OUT",
+       "--episode-seed: must be"},
+      {"bench --agents vfh_plus,vfh_plus --out OUT", "'vfh_plus' is given twice"},
+      {"bench --agents random --objects 5,5 --out OUT", "--objects: 5 is given twice"},
+      {"instances --objects 5,5 --out OUT", "--objects: 5 is given twice"},
+      {"instances --objects 1 --seed 77 --out OUT", "--seed 77); give --allow-graspable"},
+      {"bench --agents random --param random.speed=2 --out OUT", "no parameter 'speed'"},
+      {"bench --agents random --param oracle.max_queries=9 --out OUT", "not among --agents"},
+      {"bench --agents random --param oracle.max_queries --out OUT", "AGENT.NAME=VALUE"},
+      {"bench --agents oracle --param oracle.max_queries=inf --out OUT", "not a finite number"},
+      // Files and folders where the other is meant; the output's kind.
+      {"render --instance DIR --out x.png", "is a folder, not a JSON file"},
+      {"render --objects 5 --out DIR", "is a folder; give a file name ending in .png"},
+      {"render --objects 5 --out x.jpg", "the file is PNG data; give a name ending in .png"},
+      {"export --objects 5 --out DIR", "ending in .xml"},
+      {"bench --agents random --out BROKEN", "is a file, not a folder"},
+      {"render-episode --agent random --objects 5 --out BROKEN", "is a file, not a folder"},
+      {"play --instance ONE --actions ACTIONS --trajectory /nonexistent/t.json",
+       "--trajectory /nonexistent/t.json: folder /nonexistent does not exist"},
   };
   for (const BadCase& c : cases) {
     std::string args = c.args;
@@ -204,6 +376,9 @@ TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
     sub("SCENE", dir + "/scene.json");
     sub("BENCH", std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json");
     sub("OUT", dir + "/out");
+    sub("DIR", dir);
+    sub("ONE", std::string(ORTAMP_SOURCE_DIR) + "/tests/data/one_blocker_instance.json");
+    sub("ACTIONS", std::string(ORTAMP_SOURCE_DIR) + "/tests/data/one_blocker_actions.json");
     const auto r = runCommand("cd " + dir + " && timeout 60 " + kCli + " " + args);
     EXPECT_NE(r.status, 0) << args;
     EXPECT_LT(r.status, 124) << args << ": a crash or a hang, not an error exit";

@@ -48,17 +48,23 @@ Runner addBenchCommand(CLI::App& app) {
     bool no_plots = false;
   };
   auto o = std::make_shared<Opts>();
-  app.add_option("--agents", o->agents, "comma-separated agents (see ortamp agents)");
+  app.add_option("--agents", o->agents,
+                 "comma-separated agents (default vfh_plus,random,oracle; see ortamp agents)");
   app.add_option("--objects", o->objects, "comma-separated N (default 5,10,15)");
   app.add_option("--episodes", o->bench.episodes, "instances per N (default 50)")
-      ->check(CLI::PositiveNumber);
+      ->check(atLeast(1));
   app.add_option("--instances", o->bench.instances_dir,
                  "folder of instance sets nNN.json (default: the kept bench/instances)");
-  app.add_option("--seed", o->bench.seed, "generate fresh instance sets from this seed")
+  app.add_option("--seed", o->bench.seed,
+                 "generate fresh instance sets from this seed (default: none, the kept sets)")
+      ->check(seedValue())
       ->each([o](const std::string&) { o->seed_given = true; });
-  app.add_option("--jobs", o->bench.jobs, "episodes run in parallel (results identical)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--out", o->bench.out, "output folder")->required();
+  app.add_option("--jobs", o->bench.jobs, "episodes run in parallel, results identical (default 1)")
+      ->check(atLeast(1));
+  app.add_option("--out", o->bench.out,
+                 "output folder (required; a used one needs --resume or "
+                 "--overwrite)")
+      ->required();
   app.add_flag("--resume", o->bench.resume,
                "continue the interrupted run in --out (its journal must match this run)");
   app.add_flag(
@@ -66,8 +72,9 @@ Runner addBenchCommand(CLI::App& app) {
       "replace the bench's files in a used --out (without it, a non-empty --out is refused)");
   app.add_option("--param", o->params,
                  "agent setting AGENT.NAME=VALUE, repeatable (see ortamp agents --params)");
-  app.add_flag("--no-plots", o->no_plots, "skip the PNG plots");
-  app.add_option("--scene", o->bench.scene_path, "scene configuration JSON");
+  app.add_flag("--no-plots", o->no_plots, "skip the PNG plots (default: drawn)");
+  app.add_option("--scene", o->bench.scene_path,
+                 "scene configuration JSON (default: scenes/default_scene.json)");
   return [o] {
     BenchOptions b = o->bench;
     b.agents = splitList(o->agents);

@@ -67,9 +67,11 @@ Runner addPlayCommand(CLI::App& app) {
   o->source.addOptions(app);
   o->scene.addOption(app);
   app.add_option("--actions", o->actions, "JSON array of actions")->required();
-  app.add_option("--episode-seed", o->episode_seed, "seed of the planners (default 0)");
+  app.add_option("--episode-seed", o->episode_seed, "seed of the planners (default 0)")
+      ->check(seedValue());
   app.add_option("--trajectory", o->trajectory, "write every accepted motion as JSON");
   return [o] {
+    if (!o->trajectory.empty()) checkOutputFile(o->trajectory, "--trajectory", "");
     const SceneConfig scene = o->scene.load();
     const Instance inst = o->source.load(scene);
     const std::vector<Action> actions = readActions(o->actions);

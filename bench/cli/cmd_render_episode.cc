@@ -78,11 +78,14 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
   o->source.addOptions(app);
   o->scene.addOption(app);
   app.add_option("--out", o->out, "output folder (created)")->required();
-  app.add_option("--episode-seed", o->episode_seed, "seed of the agent and the planners");
+  app.add_option("--episode-seed", o->episode_seed,
+                 "seed of the agent and the planners (default 0)")
+      ->check(seedValue());
   app.add_option("--width", o->width, "frame width (default 800)")->check(CLI::Range(64, 4096));
   app.add_option("--height", o->height, "frame height (default 600)")->check(CLI::Range(64, 4096));
   app.add_option("--view", o->view, "front or top")->check(CLI::IsMember({"front", "top"}));
   return [o] {
+    checkOutputFolder(o->out, "--out");
     const SceneConfig scene = o->scene.load();
     const Instance inst = o->source.load(scene);
     std::unique_ptr<Agent> agent = AgentRegistry::instance().make(o->agent);

@@ -22,8 +22,8 @@ Runner addInstancesCommand(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   app.add_option("--objects", o->objects, "comma-separated object counts N (default 5,10,15)");
-  app.add_option("--count", o->count, "instances per N (default 50)")->check(CLI::PositiveNumber);
-  app.add_option("--seed", o->seed, "seed of the sets (default 2023)");
+  app.add_option("--count", o->count, "instances per N (default 50)")->check(atLeast(1));
+  app.add_option("--seed", o->seed, "seed of the sets (default 2023)")->check(seedValue());
   app.add_option("--out", o->out, "output folder (one nNN.json per N)")->required();
   app.add_flag("--allow-graspable", o->allow_graspable,
                "also keep instances whose target is graspable at the start");
@@ -33,9 +33,28 @@ Runner addInstancesCommand(CLI::App& app) {
     GeneratorOptions gen;
     gen.require_target_blocked = !o->allow_graspable;
     const std::vector<int> counts = parseIntList(o->objects, "--objects");
+    const std::string seed = std::to_string(o->seed);
+    for (int n : counts)
+      if (n < 2 && gen.require_target_blocked)
+        throw UserError("--objects " + std::to_string(n) +
+                        ": with one object nothing can block the target, and by default every "
+                        "instance's target is blocked (--seed " +
+                        seed +
+                        "); give --allow-graspable to keep instances whose target is graspable");
+    checkOutputFolder(o->out, "--out");
     makeDirectories(o->out);
     for (int n : counts) {
-      const InstanceSet set = generateInstanceSet(scene, n, o->count, o->seed, gen);
+      InstanceSet set;
+      try {
+        set = generateInstanceSet(scene, n, o->count, o->seed, gen);
+      } catch (const UserError& e) {
+        throw UserError(std::string(e.what()) + " (--objects " + std::to_string(n) + " --seed " +
+                        seed +
+                        (gen.require_target_blocked &&
+                                 std::string(e.what()).find("attempts") != std::string::npos
+                             ? "; --allow-graspable also keeps instances whose target is graspable)"
+                             : ")"));
+      }
       const std::string path = o->out + "/" + instanceSetFileName(n);
       writeInstanceSetFile(set, path);
       long attempts = 0;
@@ -58,6 +77,7 @@ Runner addExportCommand(CLI::App& app) {
   o->scene.addOption(app);
   app.add_option("--out", o->out, "MJCF file to write")->required();
   return [o] {
+    checkOutputFile(o->out, "--out", ".xml");
     const SceneConfig scene = o->scene.load();
     const Instance inst = o->source.load(scene);
     const std::string xml = buildSceneXml(scene, inst);
@@ -94,14 +114,16 @@ Runner addRenderCommand(CLI::App& app) {
       ->delimiter(',')
       ->expected(3);
   app.add_option("--distance", o->distance, "camera distance in metres")
-      ->check(CLI::PositiveNumber)
+      ->check(positiveNumber())
       ->each([o](const std::string&) { o->has_distance = true; });
   app.add_option("--azimuth", o->azimuth, "camera azimuth in degrees")
+      ->check(numberIn(-360, 360))
       ->each([o](const std::string&) { o->has_azimuth = true; });
   app.add_option("--elevation", o->elevation, "camera elevation in degrees")
-      ->check(CLI::Range(-90.0, 90.0))
+      ->check(numberIn(-90, 90))
       ->each([o](const std::string&) { o->has_elevation = true; });
   return [o] {
+    checkOutputFile(o->out, "--out", ".png");
     const SceneConfig scene = o->scene.load();
     const Instance inst = o->source.load(scene);
     World world(scene, inst.numObjects());

@@ -12,8 +12,24 @@
 
 namespace ortamp::cli {
 
-// "5,10,15" -> {5, 10, 15}; throws UserError naming the option and the bad item.
+// "5,10,15" -> {5, 10, 15}; throws UserError naming the option and the bad item, or an item
+// given twice.
 std::vector<int> parseIntList(const std::string& text, const std::string& option);
+
+// Checks whose messages a user reads ("--count: must be at least 1, got -3"), where CLI11's own
+// ranges print the 300 digits of the largest double.
+CLI::Validator atLeast(long long min);          // an integer >= min
+CLI::Validator positiveNumber();                // a finite number > 0
+CLI::Validator numberIn(double lo, double hi);  // a finite number in [lo, hi]
+CLI::Validator seedValue();                     // 0 .. 2^64 - 1, digits only (no wrapping of -1)
+
+// An output file the command will write: not a folder, in a folder that exists and is writable,
+// and named with `extension` (".png", or "" for any). Throws UserError naming `option`. Checked
+// before the work starts, so a long run never ends in "cannot write".
+void checkOutputFile(const std::string& path, const std::string& option,
+                     const std::string& extension);
+// An output folder: it may not exist yet, but it must not be a file.
+void checkOutputFolder(const std::string& path, const std::string& option);
 
 struct InstanceSource {
   std::string file;
