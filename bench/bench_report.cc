@@ -53,27 +53,38 @@ std::string num(double v, int digits) {
   return buf;
 }
 
+// "Action attempts" as the paper's Table 1 counts them (its six cells fit this to the printed
+// digits): a successful episode counts its relocations, the final grasp not counted; a failed
+// one counts M_a. Ours (`attempts`) counts every action, the final grasp and failed ones too.
+double paperAttempts(const EpisodeRecord& r, int max_actions) {
+  return r.success ? r.relocated : max_actions;
+}
+
 // One agent at one N: its episodes, and the statistics both the summary and the tables show.
 struct Cell {
   std::vector<const EpisodeRecord*> all, ok;
   Stats planning_ms, attempts, relocated;  // over successful, all, successful episodes
+  Stats paper_attempts;                    // the paper's count, over all episodes
   int agent_errors = 0;
   double successRate() const {
     return all.empty() ? 0.0 : static_cast<double>(ok.size()) / all.size();
   }
-  void summarise() {
-    std::vector<double> plan, att, rel;
+  // max_actions: M_a at this N.
+  void summarise(int max_actions) {
+    std::vector<double> plan, att, rel, paper;
     for (const EpisodeRecord* r : ok) {
       plan.push_back(r->planning_ms);
       rel.push_back(r->relocated);
     }
     for (const EpisodeRecord* r : all) {
       att.push_back(r->attempts);
+      paper.push_back(paperAttempts(*r, max_actions));
       agent_errors += !r->error.empty();
     }
     planning_ms = stats(plan);
     attempts = stats(att);
     relocated = stats(rel);
+    paper_attempts = stats(paper);
   }
 };
 
@@ -94,7 +105,7 @@ void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>
     if (r.success) c.ok.push_back(&r);
   }
   for (auto& [agent, by_n] : cells)
-    for (auto& [n, c] : by_n) c.summarise();
+    for (auto& [n, c] : by_n) c.summarise(run.at("max_actions").at(std::to_string(n)).get<int>());
 
   // episodes.csv
   std::ostringstream csv;
@@ -120,6 +131,8 @@ void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>
           {"planning_time_ms",
            {{"mean", p.mean}, {"std", p.std}, {"median", p.median}, {"p90", p.p90}}},
           {"attempts", {{"mean", a.mean}, {"std", a.std}}},
+          {"attempts_paper", {{"mean", c.paper_attempts.mean}, {"std", c.paper_attempts.std}}},
+          {"max_actions", run.at("max_actions").at(std::to_string(n))},
           {"relocated", {{"mean", l.mean}, {"std", l.std}}},
           {"agent_errors", c.agent_errors}};
     }
@@ -128,7 +141,12 @@ void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>
       {"notes",
        {{"planning_time_ms",
          "wall time inside act(), feasibility queries included; over successful episodes"},
-        {"attempts", "actions until the episode ended; over all episodes"},
+        {"attempts",
+         "every action until the episode ended, the final grasp and failed ones "
+         "included; over all episodes"},
+        {"attempts_paper",
+         "the paper's Table 1 count: a successful episode counts its relocations (the final "
+         "grasp not counted), a failed one counts M_a (max_actions); over all episodes"},
         {"relocated", "successful relocations; over successful episodes"}}},
       {"wall_seconds", wall_seconds},
       {"jobs", opt.jobs},
@@ -155,12 +173,18 @@ void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>
     return line + "\n";
   };
   t1 << "Table 1: success rate, planning time and action attempts; " << opt.episodes
-     << " instances per N. Mean (standard deviation); planning time over successful episodes.\n\n"
+     << " instances per N. Mean (standard deviation); planning time over successful episodes. "
+        "Action attempts, the paper's count: a successful episode counts its relocations (the "
+        "final grasp not counted), a failed one counts M_a; every action: all actions taken, the "
+        "final grasp and failed ones included.\n\n"
      << head << "\n"
      << rule << "\n";
   t1 << row("Success rate (%)", [](const Cell& c) { return num(100.0 * c.successRate(), 0); });
   t1 << row("Planning time (ms)", [](const Cell& c) { return meanStd(c.planning_ms, 2); });
-  t1 << row("Number of action attempts", [](const Cell& c) { return meanStd(c.attempts, 2); });
+  t1 << row("Number of action attempts (paper's count)",
+            [](const Cell& c) { return meanStd(c.paper_attempts, 2); });
+  t1 << row("Number of action attempts (every action)",
+            [](const Cell& c) { return meanStd(c.attempts, 2); });
   t2 << "Table 2: obstacles relocated in successful episodes. Mean (standard deviation).\n\n"
      << head << "\n"
      << rule << "\n";

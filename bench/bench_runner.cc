@@ -332,6 +332,7 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
                               ? std::string(ORTAMP_SOURCE_DIR) + "/bench/instances"
                               : opt.instances_dir;
   json instance_hashes = json::object();
+  json max_actions = json::object();  // M_a per N, for the paper's count of attempts
   for (int n : opt.objects) {
     if (opt.fresh) {
       sets[n] = generateInstanceSet(scene, n, opt.episodes, opt.seed);
@@ -346,6 +347,7 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
     for (int i = 0; i < opt.episodes; ++i) text += instanceToJson(sets[n].instances[i]) + "\n";
     instance_hashes[std::to_string(n)] = contentHash(text);
     worlds[n] = std::make_shared<const World>(scene, n);
+    max_actions[std::to_string(n)] = scene.env.max_actions > 0 ? scene.env.max_actions : n;
   }
   const json header = {
       {"ortamp_journal", 1},
@@ -356,6 +358,7 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
        {{"source", opt.fresh ? "generated from seed " + std::to_string(opt.seed) : dir},
         {"hashes", instance_hashes}}},
       {"params", params_used},
+      {"max_actions", max_actions},
       {"scene", {{"path", scene_path}, {"hash", contentHash(readJsonFile(scene_path).dump())}}}};
 
   prepareOutputFolder(opt);

@@ -22,6 +22,15 @@ for agent in ("vfh_plus", "oracle"):
             p = c["planning_time_ms"]
             rows.append(f"| {agent} | {n} | {c['successes']} | {p['median']:.1f} | {p['p90']:.1f} |")
 
+attempt_rows = []
+for agent, by_n in summary["agents"].items():
+    for n in sorted(by_n, key=int):
+        c = by_n[n]
+        p = c.get("attempts_paper")
+        paper = f"{p['mean']:.2f} ({p['std']:.2f})" if p else "not recorded"
+        attempt_rows.append(f"| {agent} | {n} | {paper} | {c['attempts']['mean']:.2f} "
+                            f"({c['attempts']['std']:.2f}) |")
+
 # The micro benchmarks' medians over repetitions, beside the targets of the issues.
 micro = {}
 for b in json.load(open(os.path.join(root, "bench_micro.json")))["benchmarks"]:
@@ -71,6 +80,18 @@ On the 50 kept instances per N (`bench/instances`, seed 2023). Wall time of the 
 {read('bench/table1.md')}
 
 {read('bench/table2.md')}
+
+**Action attempts, like for like.** The paper's Table 1 counts them its own way: all six of its
+cells fit, means and standard deviations to the printed digits, "a successful episode counts its
+relocations (the final grasp not counted), a failed one counts M_a" (hybrid SAC at N = 15:
+0.66 · 2.55 + 0.34 · 15 = 6.78, sample std 6.04; the baseline's successes each count 1, one
+plan). Table 1 above shows that count ("paper's count", `attempts_paper` in `summary.json`)
+beside ours ("every action", `attempts`: each action taken, the final grasp and failed ones
+included). Compare the paper's numbers below with the paper's count:
+
+| agent | N | attempts, paper's count | attempts, every action |
+|---|---|---|---|
+""" + "\n".join(attempt_rows) + f"""
 
 Planning time of successful episodes, median and 90th percentile (ms), from `summary.json`:
 

@@ -248,6 +248,42 @@ TEST(Bench, PlotsThatCannotBeDrawnAreSkippedInOneLine) {
   EXPECT_EQ(testing_support::lineCount(missing.output), 1) << missing.output;
 }
 
+// The paper's "action attempts" beside ours: a success counts its relocations (not the final
+// grasp), a failure counts M_a; ours counts every action.
+TEST(Bench, TableOneShowsThePapersAttemptsBesideOurs) {
+  const std::string dir = testing_support::tempDir("bench_paper_attempts");
+  BenchOptions o = smallBench(dir, 1);
+  o.agents = {"a"};
+  std::vector<EpisodeRecord> rs(3);
+  for (int i = 0; i < 3; ++i) {
+    rs[i].agent = "a";
+    rs[i].num_objects = 5;
+    rs[i].index = i;
+  }
+  rs[0].success = true, rs[0].relocated = 1, rs[0].attempts = 2;   // paper: 1
+  rs[1].success = true, rs[1].relocated = 2, rs[1].attempts = 4;   // paper: 2 (a failed step)
+  rs[2].success = false, rs[2].relocated = 3, rs[2].attempts = 5;  // paper: M_a = 5
+  const nlohmann::json run = {{"instances", {{"hashes", {{"5", "h"}}}}},
+                              {"params", nlohmann::json::object()},
+                              {"max_actions", {{"5", 5}}},
+                              {"scene", {{"path", "s"}, {"hash", "h"}}}};
+  writeBenchReports(o, rs, 1.0, run);
+  const std::string t1 = readFile(dir + "/table1.md");
+  // (1 + 2 + 5) / 3 = 2.67, sample std 2.08; ours (2 + 4 + 5) / 3 = 3.67, std 1.53.
+  EXPECT_NE(t1.find("| Number of action attempts (paper's count) | 2.67 (2.08) |"),
+            std::string::npos)
+      << t1;
+  EXPECT_NE(t1.find("| Number of action attempts (every action) | 3.67 (1.53) |"),
+            std::string::npos)
+      << t1;
+  const nlohmann::json summary = readJsonFile(dir + "/summary.json");
+  const nlohmann::json& cell = summary.at("agents").at("a").at("5");
+  EXPECT_NEAR(cell.at("attempts_paper").at("mean").get<double>(), 8.0 / 3, 1e-12);
+  EXPECT_NEAR(cell.at("attempts").at("mean").get<double>(), 11.0 / 3, 1e-12);
+  EXPECT_EQ(cell.at("max_actions"), 5);
+  EXPECT_TRUE(summary.at("notes").contains("attempts_paper"));
+}
+
 TEST(Bench, OmplBenchmarkStatisticsReadsTheLog) {
   const std::string dir = testing_support::tempDir("bench_ompl");
   runBench(smallBench(dir, 1));
