@@ -4,8 +4,10 @@
 #include <mujoco/mujoco.h>
 #include <unistd.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <vector>
 
 #include "sim/env.h"
@@ -145,6 +147,74 @@ TEST(Cli, PlayRejectsBadActionsWithOneLine) {
     EXPECT_EQ(lineCount(r.output), 1) << r.output;
     EXPECT_NE(r.output.find(needle), std::string::npos) << r.output;
   }
+}
+
+std::vector<nlohmann::json> jsonLines(const std::string& text) {
+  std::vector<nlohmann::json> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] == '{') out.push_back(nlohmann::json::parse(line));
+  return out;
+}
+
+// Every bench episode replays exactly from the journal: the same outcome at every step.
+TEST(Cli, PlayReplaysBenchEpisodesFromTheJournalExactly) {
+  const std::string dir = testing_support::tempDir("cli_journal");
+  auto r = runCommand(kCli + " bench --agents random,nearest_first --objects 5 --episodes 2 " +
+                      "--no-plots --param random.no_such=1 --out " + dir + "/b");
+  EXPECT_EQ(r.status, 2) << "an unknown parameter is refused before anything runs";
+  r = runCommand(kCli + " bench --agents random,nearest_first --objects 5 --episodes 2 " +
+                 "--no-plots --out " + dir + "/b");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream journal(dir + "/b/episodes.jsonl");
+  std::string line;
+  std::getline(journal, line);  // the header
+  int replayed = 0;
+  std::vector<std::string> lines;
+  while (std::getline(journal, line)) lines.push_back(line);
+  for (const std::string& l : lines) {
+    const nlohmann::json e = nlohmann::json::parse(l);
+    ASSERT_EQ(e.at("steps").size(), e.at("attempts").get<size_t>());
+    const auto p =
+        runCommand(kCli + " play --journal " + dir + "/b/episodes.jsonl --agent " +
+                   e.at("agent").get<std::string>() + " --objects 5 --index " +
+                   std::to_string(e.at("index").get<int>()) + " --trajectory " + dir + "/t.json");
+    ASSERT_EQ(p.status, 0) << p.output;
+    const std::vector<nlohmann::json> steps = jsonLines(p.output);
+    ASSERT_EQ(steps.size(), e.at("steps").size()) << p.output;
+    for (size_t k = 0; k < steps.size(); ++k) {
+      EXPECT_EQ(steps[k].at("failure"), e.at("steps")[k].at("failure")) << l;
+      const nlohmann::json& a = e.at("steps")[k].at("action");
+      EXPECT_EQ(steps[k].at("action").at("object"), a[0]);
+      EXPECT_EQ(steps[k].at("action").at("place")[1], a[4]);
+    }
+    EXPECT_EQ(steps.back().at("terminated").get<bool>(), e.at("success").get<bool>());
+    EXPECT_EQ(readJsonFile(dir + "/t.json").at("format"), "ortamp-trajectory/1");
+    ++replayed;
+  }
+  EXPECT_EQ(replayed, 4);
+  // A journal whose record says otherwise than the replay is caught, not trusted.
+  nlohmann::json e = nlohmann::json::parse(lines[0]);
+  e["steps"][0]["failure"] =
+      e["steps"][0]["failure"].is_null() ? nlohmann::json("iv") : nlohmann::json(nullptr);
+  lines[0] = e.dump();
+  std::string text;
+  std::getline(std::ifstream(dir + "/b/episodes.jsonl"), line);
+  text = line + "\n";
+  for (const std::string& l : lines) text += l + "\n";
+  writeFileAtomically(dir + "/tampered.jsonl", text);
+  const auto bad = runCommand(kCli + " play --journal " + dir + "/tampered.jsonl --agent " +
+                              e.at("agent").get<std::string>() + " --objects 5 --index " +
+                              std::to_string(e.at("index").get<int>()));
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  EXPECT_NE(bad.output.find("error: the replay differs from the journal at step 0"),
+            std::string::npos)
+      << bad.output;
+  const auto missing = runCommand(kCli + " play --journal " + dir +
+                                  "/b/episodes.jsonl --agent oracle --objects 5 --index 0");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.output.find("no episode of agent 'oracle'"), std::string::npos);
 }
 
 TEST(Cli, RenderEpisodeRemovesAnEarlierEpisodesFrames) {
@@ -363,6 +433,11 @@ TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
       {"export --objects 5 --out DIR", "ending in .xml"},
       {"bench --agents random --out BROKEN", "is a file, not a folder"},
       {"render-episode --agent random --objects 5 --out BROKEN", "is a file, not a folder"},
+      {"render-episode --agent random --objects 5 --param oracle.max_queries=1 --out OUT",
+       "'oracle' is not the --agent"},
+      {"play --instance ONE", "give --actions FILE, or --journal FILE"},
+      {"play --journal ONE --agent random --objects 5", "not a journal header"},
+      {"play --journal ONE --actions ACTIONS --agent random --objects 5", "leave out --actions"},
       {"play --instance ONE --actions ACTIONS --trajectory /nonexistent/t.json",
        "--trajectory /nonexistent/t.json: folder /nonexistent does not exist"},
   };

@@ -1,9 +1,17 @@
-// `ortamp play`: replays a scripted episode, one JSON line per step on stdout.
+// `ortamp play`: replays a scripted episode, one JSON line per step on stdout. The actions come
+// from a file (--actions), or from a bench journal (--journal DIR/episodes.jsonl --agent A
+// --objects N --index I): then the instance, the episode seed and the scene are the journal's,
+// and every step's outcome is compared with the one the journal recorded (a difference is an
+// error: the replay is exact or it says so).
+#include <sys/stat.h>
+
 #include <cstdio>
+#include <fstream>
 #include <memory>
 
 #include <nlohmann/json.hpp>
 
+#include "bench/bench_runner.h"
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
 #include "sim/env.h"
@@ -54,41 +62,122 @@ json actionJson(const Action& a) {
           {"place", {a.place[0], a.place[1]}}};
 }
 
+// The episode a journal recorded, ready to replay.
+struct JournalEpisode {
+  EpisodeRecord record;
+  std::string scene_path, scene_hash;
+};
+
+JournalEpisode readJournalEpisode(const std::string& path, const std::string& agent, int n,
+                                  int index) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw UserError("--journal " + path + ": is a folder; give its episodes.jsonl");
+  std::ifstream in(path);
+  if (!in) throw UserError("--journal " + path + ": cannot open file");
+  std::string line;
+  if (!std::getline(in, line)) throw UserError("--journal " + path + ": empty file");
+  const nlohmann::json header = parseJournalHeader(line, path);
+  JournalEpisode e;
+  e.scene_path = header.value(nlohmann::json::json_pointer("/scene/path"), std::string());
+  e.scene_hash = header.value(nlohmann::json::json_pointer("/scene/hash"), std::string());
+  bool found = false;
+  int count = 0;
+  while (std::getline(in, line)) {
+    EpisodeRecord r;
+    if (!episodeFromJsonLine(line, &r)) continue;
+    ++count;
+    if (r.agent == agent && r.num_objects == n && r.index == index) {
+      e.record = r;
+      found = true;
+    }
+  }
+  if (!found)
+    throw UserError("--journal " + path + ": no episode of agent '" + agent +
+                    "' with N = " + std::to_string(n) + ", index " + std::to_string(index) +
+                    " among its " + std::to_string(count) + " (the header lists agents " +
+                    header.value("agents", nlohmann::json::array()).dump() + ", objects " +
+                    header.value("objects", nlohmann::json::array()).dump() + ")");
+  return e;
+}
+
 }  // namespace
 
 Runner addPlayCommand(CLI::App& app) {
   struct Opts {
     InstanceSource source;
     SceneOption scene;
-    std::string actions, trajectory;
+    std::string actions, trajectory, journal, agent;
     uint64_t episode_seed = 0;
   };
   auto o = std::make_shared<Opts>();
   o->source.addOptions(app);
   o->scene.addOption(app);
-  app.add_option("--actions", o->actions, "JSON array of actions")->required();
+  app.add_option("--actions", o->actions, "JSON array of actions");
+  app.add_option(
+      "--journal", o->journal,
+      "replay a bench episode from DIR/episodes.jsonl (with --agent, --objects, --index)");
+  app.add_option("--agent", o->agent, "with --journal: the agent whose episode to replay");
   app.add_option("--episode-seed", o->episode_seed, "seed of the planners (default 0)")
       ->check(seedValue());
   app.add_option("--trajectory", o->trajectory, "write every accepted motion as JSON");
   return [o] {
     if (!o->trajectory.empty()) checkOutputFile(o->trajectory, "--trajectory", "");
-    const SceneConfig scene = o->scene.load();
-    const Instance inst = o->source.load(scene);
-    const std::vector<Action> actions = readActions(o->actions);
+    const bool from_journal = !o->journal.empty();
+    SceneConfig scene;
+    Instance inst;
+    std::vector<Action> actions;
+    std::vector<StepRecord> recorded;
+    uint64_t episode_seed = o->episode_seed;
+    if (from_journal) {
+      if (!o->actions.empty() || !o->source.file.empty())
+        throw UserError(
+            "--journal brings its own instance and actions: leave out --actions and "
+            "--instance");
+      if (o->agent.empty() || o->source.objects < 1)
+        throw UserError("--journal needs --agent A, --objects N and --index I");
+      const JournalEpisode e =
+          readJournalEpisode(o->journal, o->agent, o->source.objects, o->source.index);
+      const std::string scene_path = o->scene.path.empty() ? e.scene_path : o->scene.path;
+      if (scene_path.empty()) throw UserError("--journal " + o->journal + ": names no scene");
+      scene = loadSceneConfig(scene_path);
+      if (contentHash(readJsonFile(scene_path).dump()) != e.scene_hash)
+        throw UserError("--journal " + o->journal + ": its episodes ran on another scene than " +
+                        scene_path + " (give the run's --scene)");
+      inst.objects = e.record.instance;
+      inst.seed = e.record.instance_seed;
+      validateInstance(scene, inst, o->journal + ": the recorded instance");
+      for (const StepRecord& st : e.record.steps) {
+        Action a;
+        a.object = st.object;
+        a.base = st.base;
+        a.place = st.place;
+        actions.push_back(a);
+      }
+      recorded = e.record.steps;
+      episode_seed = e.record.episode_seed;
+    } else {
+      if (o->actions.empty()) throw UserError("give --actions FILE, or --journal FILE");
+      if (!o->agent.empty()) throw UserError("--agent applies with --journal only");
+      scene = o->scene.load();
+      inst = o->source.load(scene);
+      actions = readActions(o->actions);
+    }
     auto world = std::make_shared<const World>(scene, inst.numObjects());
     Env env(world);
     env.setRecordMotions(!o->trajectory.empty());
-    env.reset(inst, o->episode_seed);
+    env.reset(inst, episode_seed);
+    const std::string source = from_journal ? o->journal : o->actions;
     json segments = json::array();
     for (size_t k = 0; k < actions.size(); ++k) {
       if (env.done())
-        throw UserError(o->actions + ": action " + std::to_string(k) +
+        throw UserError(source + ": action " + std::to_string(k) +
                         " comes after the episode ended");
       StepResult r;
       try {
         r = env.step(actions[k]);
       } catch (const UserError& e) {
-        throw UserError(o->actions + ": action " + std::to_string(k) + ": " + e.what());
+        throw UserError(source + ": action " + std::to_string(k) + ": " + e.what());
       }
       json objects = json::array();
       for (size_t i = 0; i < r.observation.ids.size(); ++i)
@@ -113,6 +202,17 @@ Runner addPlayCommand(CLI::App& app) {
                    {"objects", objects}};
       std::printf("%s\n", line.dump().c_str());
       std::fflush(stdout);
+      if (from_journal && (recorded[k].failure != code || recorded[k].cause != r.info.cause)) {
+        std::fprintf(stderr,
+                     "error: the replay differs from the journal at step %zu: the journal says %s, "
+                     "the replay %s\n",
+                     k,
+                     recorded[k].failure.empty()
+                         ? "success"
+                         : ("failure (" + recorded[k].failure + ")").c_str(),
+                     *code ? (std::string("failure (") + code + ")").c_str() : "success");
+        return 1;
+      }
       for (const Segment& s : r.info.segments)
         segments.push_back({{"step", s.step},
                             {"sub_action", s.sub_action},

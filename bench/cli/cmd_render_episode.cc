@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "agents/agent.h"
+#include "bench/bench_runner.h"
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
 #include "sim/env.h"
@@ -72,6 +73,7 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
     uint64_t episode_seed = 0;
     int width = 800, height = 600;
     std::string view = "front";
+    std::vector<std::string> params;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("--agent", o->agent, "agent to run (see ortamp agents)")->required();
@@ -83,12 +85,21 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
       ->check(seedValue());
   app.add_option("--width", o->width, "frame width (default 800)")->check(CLI::Range(64, 4096));
   app.add_option("--height", o->height, "frame height (default 600)")->check(CLI::Range(64, 4096));
+  app.add_option("--param", o->params,
+                 "agent setting AGENT.NAME=VALUE, repeatable (see ortamp agents --params)");
   app.add_option("--view", o->view, "front or top")->check(CLI::IsMember({"front", "top"}));
   return [o] {
     checkOutputFolder(o->out, "--out");
     const SceneConfig scene = o->scene.load();
     const Instance inst = o->source.load(scene);
     std::unique_ptr<Agent> agent = AgentRegistry::instance().make(o->agent);
+    AgentParams params;
+    for (const std::string& p : o->params) parseParamAssignment(p, "--param", &params);
+    for (const auto& [name, values] : params)
+      if (name != o->agent)
+        throw UserError("--param " + name + "." + values.begin()->first + ": '" + name +
+                        "' is not the --agent");
+    applyParams(*agent, params);
     makeDirectories(o->out);
     removeStaleFrames(o->out);
     auto world = std::make_shared<const World>(scene, inst.numObjects());
