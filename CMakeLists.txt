@@ -78,7 +78,7 @@ ortamp_target_defaults(ortamp_agents)
 target_link_libraries(ortamp_agents PUBLIC ortamp_sim)
 
 # ---- bench/: the runner and its reports ----
-add_library(ortamp_bench STATIC bench/bench_runner.cc bench/bench_report.cc)
+add_library(ortamp_bench STATIC bench/bench_runner.cc bench/bench_report.cc bench/snapshot.cc)
 ortamp_target_defaults(ortamp_bench)
 target_compile_definitions(ortamp_bench PRIVATE ORTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Links the agents' objects only where an executable is made (they must not sit in an archive,

@@ -3,13 +3,21 @@
 
 #include <unistd.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <fstream>
 #include <set>
 #include <sstream>
 
+#include <opencv2/core.hpp>
+
 #include "bench/bench_runner.h"
+#include "bench/snapshot.h"
 #include "sim/errors.h"
+#include "sim/instance.h"
 #include "sim/json_io.h"
+#include "sim/renderer.h"
+#include "sim/world.h"
 #include "tests/test_support.h"
 
 namespace ortamp {
@@ -311,6 +319,66 @@ TEST(Bench, BadOptionsAreUserErrors) {
   o = smallBench(testing_support::tempDir("bench_bad4"), 1);
   o.objects = {5, 5};
   testing_support::expectUserError([&] { runBench(o); }, "--objects: 5 is given twice");
+}
+
+// The snapshots' marks land on the objects: the projection agrees with MuJoCo's own camera.
+TEST(Snapshot, ProjectionPutsEachObjectUnderItsPixel) {
+  const SceneConfig scene = testing_support::defaultScene();
+  const InstanceSet set =
+      readInstanceSetFile(scene, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json");
+  const Instance& inst = set.instances[0];
+  World world(scene, 5);
+  MjDataPtr d = world.makeData();
+  world.setObjects(d.get(), inst.objects);
+  for (View view : {View::kTop, View::kFront}) {
+    const CameraSpec cam = defaultCamera(scene, view);
+    OffscreenRenderer renderer(world, 320, 240);
+    const cv::Mat img = renderer.render(d.get(), cam);
+    int seen = 0;
+    for (int i = 0; i < 5; ++i) {
+      if (view == View::kFront && i > 0) break;  // the arm may hide obstacles from the front
+      // The top of the cylinder, where the top view looks.
+      cv::Point2d px;
+      ASSERT_TRUE(projectToImage(cam, world.model()->vis.global.fovy, img.size(),
+                                 {inst.objects[i].x_m, inst.objects[i].y_m,
+                                  scene.shelf.board_top_z_m + scene.object.height_m},
+                                 &px));
+      ASSERT_GE(px.x, 0);
+      ASSERT_LT(px.x, img.cols);
+      ASSERT_GE(px.y, 0);
+      ASSERT_LT(px.y, img.rows);
+      const cv::Vec3b bgr = img.at<cv::Vec3b>(static_cast<int>(px.y), static_cast<int>(px.x));
+      if (i == 0) {
+        EXPECT_GT(bgr[2], bgr[0] + 40) << "the target is red; view " << static_cast<int>(view);
+      } else {
+        EXPECT_GT(bgr[0], bgr[2] + 40) << "obstacle " << i << " is blue";
+      }
+      ++seen;
+    }
+    EXPECT_GE(seen, 1);
+  }
+  // Behind the camera: no pixel.
+  cv::Point2d px;
+  const CameraSpec top = defaultCamera(scene, View::kTop);
+  EXPECT_FALSE(projectToImage(top, 45, {320, 240}, {0.7, 0, 10.0}, &px));
+}
+
+TEST(Snapshot, CaptionsWrapInsteadOfBeingCut) {
+  const std::string text =
+      "step 3, obstacle 4: failed (ii): no collision-free approach at any yaw: the gripper hits "
+      "object 2 at yaw -15 deg and the side wall at yaw 30 deg";
+  const std::vector<std::string> lines = wrapText(text, 0.6, 300);
+  ASSERT_GE(lines.size(), 3u);
+  std::string joined;
+  int baseline = 0;
+  for (const std::string& l : lines) {
+    EXPECT_LE(cv::getTextSize(l, cv::FONT_HERSHEY_SIMPLEX, 0.6, 1, &baseline).width, 300) << l;
+    joined += (joined.empty() ? "" : " ") + l;
+  }
+  EXPECT_EQ(joined, text) << "every word kept, in order";
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
+  const int band = drawCaption(img, text);
+  EXPECT_GT(band, 3 * 240 / 26) << "the band grows with the lines";
 }
 
 }  // namespace

@@ -149,6 +149,13 @@ TEST(Cli, PlayRejectsBadActionsWithOneLine) {
   }
 }
 
+std::string readFileText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 std::vector<nlohmann::json> jsonLines(const std::string& text) {
   std::vector<nlohmann::json> out;
   std::istringstream in(text);
@@ -223,14 +230,37 @@ TEST(Cli, RenderEpisodeRemovesAnEarlierEpisodesFrames) {
   for (const char* f : {"frame_37.png", "frame_99.png", "steps.jsonl", "frame_notes.txt"})
     writeFileAtomically(dir + "/" + f, "old");
   const std::string set = std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json";
-  const auto r = runCommand("timeout 300 " + kCli + " render-episode --agent nearest_first " +
-                            "--instance " + set + " --index 0 --width 96 --height 72 --out " + dir);
+  const auto r =
+      runCommand("timeout 300 " + kCli + " render-episode --agent nearest_first " + "--instance " +
+                 set + " --index 0 --width 320 --height 240 --out " + dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(::access((dir + "/frame_37.png").c_str(), F_OK), 0) << "a stale frame stayed";
   EXPECT_NE(::access((dir + "/frame_99.png").c_str(), F_OK), 0) << "a stale frame stayed";
   EXPECT_EQ(::access((dir + "/frame_00.png").c_str(), F_OK), 0);
   EXPECT_EQ(::access((dir + "/contact_sheet.png").c_str(), F_OK), 0);
   EXPECT_EQ(::access((dir + "/frame_notes.txt").c_str(), F_OK), 0) << "not ours to remove";
+  // steps.jsonl: one line per step, naming frames that exist; the step frames mark the chosen
+  // object (amber ring) and a relocation's spot (magenta cross).
+  const std::vector<nlohmann::json> steps = jsonLines(readFileText(dir + "/steps.jsonl"));
+  ASSERT_FALSE(steps.empty());
+  int amber = 0, magenta = 0;
+  for (const nlohmann::json& s : steps) {
+    for (const char* key : {"step", "action", "object_id", "spot", "failure", "cause", "frames"})
+      EXPECT_TRUE(s.contains(key)) << key;
+    EXPECT_EQ(s.at("spot").is_null(), s.at("action").at("object") == 0);
+    for (const auto& f : s.at("frames")) {
+      const cv::Mat img = cv::imread(dir + "/" + f.get<std::string>());
+      ASSERT_FALSE(img.empty()) << f;
+      for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x) {
+          const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+          amber += p[0] < 60 && p[1] > 150 && p[2] > 200;
+          magenta += p[0] > 150 && p[1] < 60 && p[2] > 170;
+        }
+    }
+  }
+  EXPECT_GT(amber, 0) << "no ring around a chosen object";
+  EXPECT_EQ(magenta > 0, !steps[0].at("spot").is_null()) << "a spot is marked when relocating";
 }
 
 // Every leaf of a JSON document: its path, and the object key it sits under (an array element's

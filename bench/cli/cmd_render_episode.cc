@@ -1,16 +1,22 @@
 // `ortamp render-episode`: runs an agent on one instance and renders the robot at its planned
-// configurations, one PNG per sub-action (like the paper's Fig. 8), plus a contact sheet.
+// configurations, one PNG per sub-action (like the paper's Fig. 8), plus a contact sheet and
+// steps.jsonl (one line per step: the action, the chosen object, the spot, the outcome and the
+// frames that show it). The default view is from the top, where every object is visible; each
+// tile rings the chosen object (amber) and marks its relocation spot (magenta cross); captions
+// wrap instead of being cut.
 #include <dirent.h>
 
 #include <cstdio>
 #include <memory>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "agents/agent.h"
 #include "bench/bench_runner.h"
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
+#include "bench/snapshot.h"
 #include "sim/env.h"
 #include "sim/errors.h"
 #include "sim/json_io.h"
@@ -23,13 +29,6 @@ struct Frame {
   cv::Mat image;
   std::string caption;
 };
-
-void caption(cv::Mat& img, const std::string& text) {
-  const int h = std::max(18, img.rows / 22);
-  cv::rectangle(img, {0, 0}, {img.cols, h + 8}, cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::putText(img, text, {6, h}, cv::FONT_HERSHEY_SIMPLEX, h / 30.0, cv::Scalar(20, 20, 20), 1,
-              cv::LINE_AA);
-}
 
 cv::Mat contactSheet(const std::vector<Frame>& frames, int columns) {
   const int w = frames[0].image.cols / 2, h = frames[0].image.rows / 2;
@@ -72,7 +71,7 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
     std::string out;
     uint64_t episode_seed = 0;
     int width = 800, height = 600;
-    std::string view = "front";
+    std::string view = "top";
     std::vector<std::string> params;
   };
   auto o = std::make_shared<Opts>();
@@ -87,7 +86,8 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
   app.add_option("--height", o->height, "frame height (default 600)")->check(CLI::Range(64, 4096));
   app.add_option("--param", o->params,
                  "agent setting AGENT.NAME=VALUE, repeatable (see ortamp agents --params)");
-  app.add_option("--view", o->view, "front or top")->check(CLI::IsMember({"front", "top"}));
+  app.add_option("--view", o->view, "top (default: every object visible) or front")
+      ->check(CLI::IsMember({"front", "top"}));
   return [o] {
     checkOutputFolder(o->out, "--out");
     const SceneConfig scene = o->scene.load();
@@ -108,11 +108,33 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
     Observation obs = env.reset(inst, o->episode_seed);
     agent->reset(o->episode_seed);
     OffscreenRenderer renderer(*world, o->width, o->height);
-    const CameraSpec camera = defaultCamera(scene, parseView(o->view));
+    CameraSpec camera = defaultCamera(scene, parseView(o->view));
+    if (o->view == "top") {
+      // Closer than `render`'s top view and turned a quarter (the robot left, the shelf right),
+      // so the landscape tile holds the shelf large and the arm's reach beside it.
+      camera.lookat_m[0] = scene.shelf.front_x_m - 0.02;
+      camera.distance_m = 1.5;
+      camera.azimuth_deg = 90;
+    }
     MjDataPtr d = world->makeData();
     std::vector<Frame> frames;
+    const double fovy = world->model()->vis.global.fovy;
+    const double top_z = scene.shelf.board_top_z_m + scene.object.height_m;
+    const auto pixelOf = [&](const ObjectXY& p, double* radius_px) {
+      cv::Point2d c, edge;
+      const cv::Size size(o->width, o->height);
+      if (!projectToImage(camera, fovy, size, {p.x_m, p.y_m, top_z}, &c) ||
+          !projectToImage(camera, fovy, size, {p.x_m, p.y_m + scene.object.radius_m, top_z}, &edge))
+        return false;
+      *radius_px = cv::norm(edge - c);
+      return true;
+    };
+    struct Marks {
+      const ObjectXY* chosen = nullptr;
+      const ObjectXY* spot = nullptr;
+    };
     const auto shoot = [&](const std::vector<ObjectXY>& objects, int held, const Waypoint& w,
-                           const std::string& text) {
+                           const std::string& text, const Marks& marks) {
       world->setObjects(d.get(), objects);
       world->setHeldObject(d.get(), held);
       world->setBase(d.get(), w[0]);
@@ -120,41 +142,81 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
       world->setGripperOpening(d.get(),
                                held >= 0 ? 2 * scene.object.radius_m : scene.gripper.stroke_m);
       Frame f{renderer.render(d.get(), camera), text};
-      caption(f.image, text);
+      double r = 0;
+      cv::Point2d c;
+      if (marks.chosen && pixelOf(*marks.chosen, &r) &&
+          projectToImage(camera, fovy, {o->width, o->height},
+                         {marks.chosen->x_m, marks.chosen->y_m, top_z}, &c))
+        markObject(f.image, c, r);
+      if (marks.spot && pixelOf(*marks.spot, &r) &&
+          projectToImage(camera, fovy, {o->width, o->height},
+                         {marks.spot->x_m, marks.spot->y_m, top_z}, &c))
+        markSpot(f.image, c, r);
+      drawCaption(f.image, text);
       char name[64];
-      std::snprintf(name, sizeof name, "/frame_%02zu.png", frames.size());
-      writePng(f.image, o->out + name);
+      std::snprintf(name, sizeof name, "frame_%02zu.png", frames.size());
+      writePng(f.image, o->out + "/" + name);
       frames.push_back(std::move(f));
+      return std::string(name);
     };
     Waypoint home{env.baseX()};
     for (int i = 0; i < 7; ++i) home[i + 1] = scene.arm.q_home_rad[i];
-    shoot(env.objects(), -1, home, "start");
+    shoot(env.objects(), -1, home, "start: target red, obstacles blue", {});
     static const char* kWhat[] = {"(i) base move for grasping", "(ii) grasp",
                                   "(iii) base move for relocating", "(iv) place"};
+    std::string steps;
     for (int step = 0; !env.done(); ++step) {
       const std::vector<ObjectXY> before = env.objects();
       const Action a = agent->act(obs);
       const StepResult r = env.step(a);
-      const std::string head =
-          "step " + std::to_string(step + 1) + " obj " + std::to_string(r.info.object_id) + ": ";
-      for (const Segment& s : r.info.segments) {
-        const int k = s.sub_action == "i"     ? 0
-                      : s.sub_action == "ii"  ? 1
-                      : s.sub_action == "iii" ? 2
-                                              : 3;
+      const bool relocating = a.object != 0;
+      const ObjectXY spot = env.placeCommand(a.place[0], a.place[1]);
+      Marks marks;
+      if (r.info.object_id >= 0) marks.chosen = &before[r.info.object_id];
+      if (relocating) marks.spot = &spot;
+      const std::string head = "step " + std::to_string(step + 1) + ", " +
+                               (relocating ? "obstacle " + std::to_string(r.info.object_id)
+                                           : std::string("the target")) +
+                               ": ";
+      nlohmann::json shown = nlohmann::json::array();
+      for (const Segment& seg : r.info.segments) {
+        const int k = seg.sub_action == "i"     ? 0
+                      : seg.sub_action == "ii"  ? 1
+                      : seg.sub_action == "iii" ? 2
+                                                : 3;
         // The pose that shows the sub-action: the end of a base move, the end of an approach.
-        if (s.phase == "base_move" || s.phase == "approach")
-          shoot(before, s.phase == "approach" && k == 3 ? s.object : s.held, s.waypoints.back(),
-                head + kWhat[k]);
+        if (seg.phase == "base_move" || seg.phase == "approach")
+          shown.push_back(shoot(before, seg.phase == "approach" && k == 3 ? seg.object : seg.held,
+                                seg.waypoints.back(), head + kWhat[k], marks));
       }
       if (r.info.failure != Failure::kNone)
-        shoot(before, -1, home,
-              head + "failed (" + failureCode(r.info.failure) + ") " + r.info.cause.substr(0, 60));
+        shown.push_back(
+            shoot(before, -1, home,
+                  head + "failed (" + failureCode(r.info.failure) + "): " + r.info.cause, marks));
+      const char* code = failureCode(r.info.failure);
+      steps += nlohmann::json{{"step", step},
+                              {"action",
+                               {{"object", a.object},
+                                {"base_grasp", a.base[0]},
+                                {"base_place", a.base[1]},
+                                {"place", {a.place[0], a.place[1]}}}},
+                              {"object_id", r.info.object_id},
+                              {"spot", relocating ? nlohmann::json({spot.x_m, spot.y_m})
+                                                  : nlohmann::json(nullptr)},
+                              {"reward", r.reward},
+                              {"terminated", r.terminated},
+                              {"truncated", r.truncated},
+                              {"failure", *code ? nlohmann::json(code) : nlohmann::json(nullptr)},
+                              {"cause", r.info.cause},
+                              {"frames", shown}}
+                   .dump() +
+               "\n";
       obs = r.observation;
     }
+    writeFileAtomically(o->out + "/steps.jsonl", steps);
     writePng(contactSheet(frames, 4), o->out + "/contact_sheet.png");
-    std::fprintf(stderr, "wrote %zu frames and %s/contact_sheet.png\n", frames.size(),
-                 o->out.c_str());
+    std::fprintf(stderr, "wrote %zu frames, %s/contact_sheet.png and %s/steps.jsonl\n",
+                 frames.size(), o->out.c_str(), o->out.c_str());
     return 0;
   };
 }
