@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package that building, testing and running ORTAMP-Bench needs.
 # Idempotent: when everything is present it only runs dpkg queries and exits in well under a second.
+# Every package here is used: libgmock-dev by the tests' matchers, liburdfdom-dev by the robot
+# description; nothing is installed "just in case" (libfmt-dev was, and is no longer).
 set -euo pipefail
 
 packages=(
@@ -14,7 +16,7 @@ packages=(
   libceres-dev libeigen3-dev
   libtorch-dev libopenblas0-pthread
   libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev libcli11-dev libfmt-dev
+  nlohmann-json3-dev libcli11-dev
   python3-matplotlib sqlite3
 )
 

@@ -1,4 +1,5 @@
 // The bench: deterministic across --jobs, resumable, and its OMPL log is read by OMPL's tools.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -123,9 +124,8 @@ TEST(Bench, ACorruptMiddleLineIsReportedAndItsEpisodeRunsAgain) {
   testing::internal::CaptureStderr();
   const auto resumed = runBench(o);
   const std::string said = testing::internal::GetCapturedStderr();
-  EXPECT_NE(said.find("episodes.jsonl line 3 is corrupt: dropped, its episode runs again"),
-            std::string::npos)
-      << said;
+  EXPECT_THAT(said, ::testing::HasSubstr(
+                        "episodes.jsonl line 3 is corrupt: dropped, its episode runs again"));
   EXPECT_EQ(withoutTimes(resumed), withoutTimes(full));
   // Only the damaged episode ran again: the others' lines, timings included, are unchanged.
   const std::string after = readFile(dir + "/episodes.jsonl");

@@ -1,4 +1,5 @@
 // The `ortamp` executable end to end: subcommands work, bad input is one line and a non-zero exit.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <mujoco/mujoco.h>
@@ -28,6 +29,14 @@ TEST(Cli, HelpListsTheSubcommands) {
   EXPECT_EQ(r.status, 0);
   for (const char* sub : {"instances", "export", "render", "play"})
     EXPECT_NE(r.output.find(sub), std::string::npos) << sub;
+  // `bench --help` states every default.
+  const auto b = runCommand(kCli + " bench --help");
+  EXPECT_EQ(b.status, 0);
+  for (const char* d : {"(default vfh_plus,random,oracle", "(default 5,10,15)", "(default 50)",
+                        "(default 1)", "default: the kept bench/instances",
+                        "default: none, the kept sets", "default: scenes/default_scene.json",
+                        "(default: drawn)"})
+    EXPECT_THAT(b.output, ::testing::HasSubstr(d));
 }
 
 TEST(Cli, InstancesWritesDeterministicSets) {
@@ -488,8 +497,8 @@ TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
     EXPECT_NE(r.status, 0) << args;
     EXPECT_LT(r.status, 124) << args << ": a crash or a hang, not an error exit";
     EXPECT_EQ(lineCount(r.output), 1) << args << " -> " << r.output;
-    EXPECT_NE(r.output.find("error"), std::string::npos) << args << " -> " << r.output;
-    EXPECT_NE(r.output.find(c.needle), std::string::npos) << args << " -> " << r.output;
+    EXPECT_THAT(r.output, ::testing::StartsWith("error: ")) << args;
+    EXPECT_THAT(r.output, ::testing::HasSubstr(c.needle)) << args;
   }
 }
 
