@@ -42,3 +42,60 @@ std::vector<int> vfhBlockers(const std::vector<ObjectXY>& objects, const ObjectX
                              const std::vector<bool>& ignore, const VfhParams& p);
 
 }  // namespace ortamp
+
+namespace ortamp {
+
+// ---- The authors' modified VFH+ (Lee et al., ICRA 2019), as their code computes it ----
+// (repository Osseri/Group3-Socialrobot, socialrobot_reasoner/rearrange_node/script/
+// VFHplus_mobile.py `influence`, used by envClass.py; reimplemented here from its description).
+//
+// `n_sectors` sectors spread evenly over [-eta, eta] (both ends included) around the approach
+// direction (sector angle 0 = where the gripper comes from, seen from the target). An obstacle i
+// at distance d and angle beta covers the sectors within beta +- lambda, lambda = asin(r_i / d)
+// (90 deg when r_i > d), r_i = r_robot + r_safety + r_obstacle + r_target + margin (0.117 m for
+// two 35 mm cans), with magnitude round(c^2 (a - b d^2)), a = 1 + b ((d_max' - 1) / 2)^2 and
+// d_max' = d_max + r_robot + r_safety; beyond d_max' it adds nothing. The target is accessible
+// when a sector of magnitude 0 exists (the one nearest the centre is the direction). Otherwise
+// the sectors of least magnitude give a direction, and the obstacle whose angle is nearest that
+// direction is the one in the way.
+struct VfhPlusParams {
+  double eta_deg = 30;
+  int n_sectors = 60;
+  double r_robot_m = 0.035;  // the gripper, as a disc
+  double r_safety_m = 0.002;
+  double margin_m = 0.01;  // added to every enlarged radius
+  double d_max_m = 2.0;    // envClass.py: every object on the table counts
+  double b = 0.5;
+  double c = 1.0;
+};
+
+struct VfhPlusResult {
+  bool accessible = false;   // a sector of magnitude 0 exists
+  double direction_deg = 0;  // the free sector nearest the centre, or the least blocked one
+  int in_the_way = -1;       // index into `obstacles` of the one nearest that direction (-1: none)
+  std::vector<int> magnitude;  // per sector
+};
+
+// `approach_deg`: the world direction, seen from the target, that sector 0 points to.
+VfhPlusResult vfhPlus(const ObjectXY& target, double target_radius_m,
+                      const std::vector<ObjectXY>& obstacles,
+                      const std::vector<double>& obstacle_radius_m, double approach_deg,
+                      const VfhPlusParams& p);
+
+// The positions of `objects` (by id) with the ids in `without` and `self` left out, plus `extra`.
+std::vector<ObjectXY> othersThan(const std::vector<ObjectXY>& objects, int self,
+                                 const std::vector<int>& without,
+                                 const std::vector<ObjectXY>& extra = {});
+
+// The greedy chain: is `start` accessible among the objects not in `removed`? If not, the object
+// in its way becomes the one to test, and so on; returns the first accessible object of the chain
+// (the one to move next, or `start` itself), or -1 when the chain closes a loop.
+int vfhChainHead(const std::vector<ObjectXY>& objects, double radius_m, int start,
+                 const std::vector<int>& removed, double approach_deg, const VfhPlusParams& p);
+
+// The removal order: the chain heads one after the other, each counted as removed, until the
+// target (id 0) is accessible; at most `limit` objects. Empty when the target is accessible.
+std::vector<int> vfhRemovalOrder(const std::vector<ObjectXY>& objects, double radius_m,
+                                 double approach_deg, int limit, const VfhPlusParams& p);
+
+}  // namespace ortamp

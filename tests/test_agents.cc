@@ -131,11 +131,14 @@ TEST_F(KeptSetN5, TheRandomAgentsSeedChangesItsActions) {
 }
 
 TEST_F(KeptSetN5, TheOracleNeedsNoMoreRelocationsThanTheBaseline) {
-  // Instance 5: vfh_plus relocates two obstacles, the oracle's search finds a plan with one.
-  const int vfh = relocations("vfh_plus", 5, 0), oracle = relocations("oracle", 5, 0);
+  // Instance 7: vfh_plus relocates two obstacles, the oracle's search finds a plan with one.
+  const int vfh = relocations("vfh_plus", 7, 0), oracle = relocations("oracle", 7, 0);
   EXPECT_EQ(vfh, 2);
   EXPECT_EQ(oracle, 1);
-  // Instance 3 is out of reach for both within M_a.
+  // Instance 10: the baseline fails within M_a, the oracle needs one relocation; instance 3 is
+  // out of reach for both.
+  EXPECT_EQ(relocations("vfh_plus", 10, 0), -1);
+  EXPECT_EQ(relocations("oracle", 10, 0), 1);
   EXPECT_EQ(relocations("oracle", 3, 0), -1);
 }
 
@@ -241,6 +244,50 @@ TEST(VfhHistogram, ObstacleInFrontBlocksSectorZeroWithTheRightHalfAngle) {
   EXPECT_EQ(sector, 0);
   EXPECT_EQ(vfhBlockers(objects, robot, {}, p), std::vector<int>{1});
   EXPECT_TRUE(vfhBlockers(objects, robot, {false, true}, p).empty()) << "removed obstacles";
+}
+
+// The authors' VFH+ (VFHplus_mobile.py), as vfhPlus reimplements it. Approach from world -x.
+TEST(VfhPlus, EnlargedRadiusSectorsAndTheObstacleInTheWay) {
+  const VfhPlusParams p;
+  const double r = 0.035;
+  const ObjectXY target{1.0, 0.0};
+  // 0.035 + 0.002 + 0.035 + 0.035 + 0.01 = 0.117 m: an obstacle 0.10 m in front covers 90 deg.
+  VfhPlusResult h = vfhPlus(target, r, {{0.9, 0.0}}, {r}, 180, p);
+  EXPECT_FALSE(h.accessible);
+  EXPECT_EQ(h.in_the_way, 0);
+  ASSERT_EQ(h.magnitude.size(), 60u);
+  for (int m : h.magnitude) EXPECT_EQ(m, 1) << "round(c^2 (a - b d^2)) = 1 within d_max";
+  // At 0.30 m it covers asin(0.117 / 0.3) = 22.95 deg: the free sector nearest the centre is
+  // index 53 of linspace(-30, 30, 60), at +23.9 deg (index 6, at -23.9 deg, is one further).
+  h = vfhPlus(target, r, {{0.7, 0.0}}, {r}, 180, p);
+  EXPECT_TRUE(h.accessible);
+  EXPECT_NEAR(h.direction_deg, -30 + 53 * 60.0 / 59, 1e-9);
+  EXPECT_EQ(h.magnitude[29], 1);
+  EXPECT_EQ(h.magnitude[53], 0);
+  EXPECT_EQ(h.magnitude[6], 0);
+  EXPECT_EQ(h.magnitude[7], 1);
+  // Two obstacles over one sector add up; behind the target nothing counts.
+  h = vfhPlus(target, r, {{0.9, 0.0}, {0.88, 0.01}, {1.1, 0.0}}, {r, r, r}, 180, p);
+  EXPECT_EQ(h.magnitude[30], 2);
+  // Beyond d_max (+ r_robot + r_safety) an obstacle is ignored.
+  VfhPlusParams near = p;
+  near.d_max_m = 0.05;
+  EXPECT_TRUE(vfhPlus(target, r, {{0.9, 0.0}}, {r}, 180, near).accessible);
+  // The window follows the approach direction: from +y the same obstacle is off to the side.
+  EXPECT_TRUE(vfhPlus(target, r, {{0.7, 0.0}}, {r}, 90, p).accessible);
+}
+
+TEST(VfhPlus, TheGreedyChainMovesTheFirstAccessibleBlockerFirst) {
+  const VfhPlusParams p;
+  const double r = 0.035;
+  // Target (id 0) behind obstacle 1, which is itself behind obstacle 2 (nearest the robot);
+  // obstacle 3 stands far to the side.
+  const std::vector<ObjectXY> objects = {{1.10, 0.0}, {0.98, 0.0}, {0.87, 0.0}, {0.95, 0.30}};
+  EXPECT_EQ(vfhChainHead(objects, r, 0, {}, 180, p), 2) << "2 is accessible, 1 is not";
+  EXPECT_EQ(vfhChainHead(objects, r, 0, {2}, 180, p), 1);
+  EXPECT_EQ(vfhChainHead(objects, r, 0, {1, 2}, 180, p), 0);
+  EXPECT_EQ(vfhRemovalOrder(objects, r, 180, 3, p), (std::vector<int>{2, 1}));
+  EXPECT_TRUE(vfhRemovalOrder({{1.1, 0.0}, {0.95, 0.3}}, r, 180, 1, p).empty());
 }
 
 }  // namespace
