@@ -37,7 +37,7 @@ mv results/play/one_blocker_steps.jsonl.tmp results/play/one_blocker_steps.jsonl
 
 echo "== bench: Table 1 and Table 2 (a few minutes on 2 cores)" >&2
 $ortamp bench --agents vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 \
-  --jobs "${ORTAMP_JOBS:-$(nproc)}" --out results/bench
+  --jobs "${ORTAMP_JOBS:-$(nproc)}" --overwrite --out results/bench
 
 echo "== one episode as pictures" >&2
 $ortamp render-episode --agent vfh_plus --instance bench/instances/n05.json --index 2 --out results/episode

@@ -70,7 +70,7 @@ Timings come from a shared 2-core machine: compare ratios within one run.
 
 ## Table 1 and Table 2 — `results/bench/`
 
-`build/ortamp bench --agents vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 --jobs {summary['jobs']} --out results/bench` (`scripts/reproduce.sh` passes `--jobs $(nproc)`)
+`build/ortamp bench --agents vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 --jobs {summary['jobs']} --overwrite --out results/bench` (`scripts/reproduce.sh` passes `--jobs $(nproc)`; `--overwrite` replaces the previous run's files)
 
 On the 50 kept instances per N (`bench/instances`, seed 2023). Wall time of the whole bench:
 {summary['wall_seconds']:.0f} s with {summary['jobs']} jobs.
