@@ -32,10 +32,10 @@ TEST(Cli, HelpListsTheSubcommands) {
   // `bench --help` states every default.
   const auto b = runCommand(kCli + " bench --help");
   EXPECT_EQ(b.status, 0);
-  for (const char* d : {"(default vfh_plus,random,oracle", "(default 5,10,15)", "(default 50)",
-                        "(default 1)", "default: the kept bench/instances",
-                        "default: none, the kept sets", "default: scenes/default_scene.json",
-                        "(default: drawn)"})
+  for (const char* d :
+       {"(default vfh_plus,random,oracle", "(default 5,10,15)", "(default 50)", "(default 1)",
+        "default: the kept bench/instances", "default: none, the kept sets",
+        "default: scenes/default_scene.json", "(default: drawn)"})
     EXPECT_THAT(b.output, ::testing::HasSubstr(d));
 }
 
