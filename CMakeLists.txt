@@ -82,7 +82,7 @@ ortamp_target_defaults(ortamp_agents)
 target_link_libraries(ortamp_agents PUBLIC ortamp_sim)
 
 # ---- bench/: the runner and its reports ----
-add_library(ortamp_bench STATIC bench/bench_runner.cc bench/bench_report.cc)
+add_library(ortamp_bench STATIC bench/bench_runner.cc bench/bench_report.cc bench/snapshot.cc)
 ortamp_target_defaults(ortamp_bench)
 target_compile_definitions(ortamp_bench PRIVATE ORTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Links the agents' objects only where an executable is made (they must not sit in an archive,
@@ -125,12 +125,12 @@ ortamp_test(test_scene)
 ortamp_test(test_urdf)
 ortamp_test(test_instance)
 ortamp_test(test_render)
-ortamp_test(test_cli)
+ortamp_test(test_cli GTest::gmock)
 ortamp_test(test_ik)
 ortamp_test(test_feasibility)
 ortamp_test(test_env)
 ortamp_test(test_agents ortamp_bench ortamp_agents)
-ortamp_test(test_bench ortamp_bench ortamp_agents)
+ortamp_test(test_bench ortamp_bench ortamp_agents GTest::gmock)
 ortamp_test(test_replay ortamp_agents)
 
 # ---- micro benchmarks ----

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include "agents/agent.h"
 #include "baselines/vfh_histogram.h"
@@ -129,13 +131,13 @@ TEST_F(KeptSetN5, TheRandomAgentsSeedChangesItsActions) {
 }
 
 TEST_F(KeptSetN5, TheOracleNeedsNoMoreRelocationsThanTheBaseline) {
-  // Instance 4: both relocate one obstacle. Instance 5: vfh_plus, its base held at the nominal
-  // pose, fails; the oracle's search (the base also further forward) finds a plan with one.
+  // Instance 4: both relocate one obstacle. Instance 10: vfh_plus, its base held at the nominal
+  // pose, fails within M_a; the oracle (the base also further forward) needs one relocation.
+  // Instance 3 is out of reach for both.
   EXPECT_EQ(relocations("vfh_plus", 4, 0), 1);
   EXPECT_EQ(relocations("oracle", 4, 0), 1);
-  EXPECT_EQ(relocations("vfh_plus", 5, 0), -1);
-  EXPECT_EQ(relocations("oracle", 5, 0), 1);
-  // Instance 3 is out of reach for both within M_a.
+  EXPECT_EQ(relocations("vfh_plus", 10, 0), -1);
+  EXPECT_EQ(relocations("oracle", 10, 0), 1);
   EXPECT_EQ(relocations("oracle", 3, 0), -1);
 }
 
@@ -147,6 +149,71 @@ TEST(AgentRegistry, ListsTheBaselinesAndRejectsUnknownNames) {
     EXPECT_TRUE(AgentRegistry::instance().contains(name)) << name;
   // The error names the known agents.
   testing_support::expectUserError([] { AgentRegistry::instance().make("alphago"); }, "vfh_plus");
+}
+
+class NamedAgent : public Agent {
+ public:
+  explicit NamedAgent(std::string name) : name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  void reset(uint64_t /*seed*/) override {}
+  Action act(const Observation& /*o*/) override { return {}; }
+
+ private:
+  std::string name_;
+};
+
+TEST(AgentRegistry, ANameRegisteredTwiceIsRefusedNamingBothFiles) {
+  AgentRegistry registry;  // not the global one: the suite's agents stay as they are
+  registry.add({"twin", "first", [] { return std::make_unique<NamedAgent>("twin"); }, "a.cc"});
+  EXPECT_NO_THROW(registry.check());
+  registry.add({"twin", "second", [] { return std::make_unique<NamedAgent>("twin"); }, "b.cc"});
+  try {
+    registry.check();
+    ADD_FAILURE() << "a duplicate name was accepted";
+  } catch (const RegistryError& e) {
+    EXPECT_STREQ(e.what(),
+                 "agent 'twin' is registered twice: in a.cc and in b.cc (give each "
+                 "agent its own name)");
+  }
+  EXPECT_THROW(registry.all(), RegistryError);
+  EXPECT_THROW(registry.make("twin"), RegistryError);
+  // The shipped registry has no such problem, and `ortamp` checks it at start-up.
+  EXPECT_NO_THROW(AgentRegistry::instance().check());
+}
+
+TEST(AgentRegistry, ANameThatDiffersFromTheRegisteredOneIsRefusedAtMake) {
+  AgentRegistry registry;
+  registry.add({"copied", "", [] { return std::make_unique<NamedAgent>("original"); }, "c.cc"});
+  try {
+    registry.make("copied");
+    ADD_FAILURE() << "a name() mismatch was accepted";
+  } catch (const RegistryError& e) {
+    EXPECT_NE(std::string(e.what()).find("registered as 'copied' in c.cc says its name() is "
+                                         "'original'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// The README's "Adding an agent" snippet is the compiled example file, byte for byte (so it
+// builds under -Werror, and its class sits in an anonymous namespace).
+TEST(AgentRegistry, TheReadmeSnippetIsTheCompiledExampleFile) {
+  const auto read = [](const std::string& path) {
+    std::ifstream in(std::string(ORTAMP_SOURCE_DIR) + "/" + path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  const std::string readme = read("README.md"), file = read("baselines/nearest_first.cc");
+  const size_t section = readme.find("### Adding an agent");
+  ASSERT_NE(section, std::string::npos);
+  const size_t open = readme.find("```cpp\n", section);
+  ASSERT_NE(open, std::string::npos);
+  const size_t begin = open + 7, close = readme.find("\n```\n", begin);
+  ASSERT_NE(close, std::string::npos);
+  ASSERT_FALSE(file.empty());
+  EXPECT_EQ(readme.substr(begin, close + 1 - begin), file);
+  EXPECT_NE(file.find("namespace {"), std::string::npos) << "the class must be file-local";
 }
 
 TEST(VfhHistogram, ObstacleInFrontBlocksSectorZeroWithTheRightHalfAngle) {
@@ -176,6 +243,50 @@ TEST(VfhHistogram, ObstacleInFrontBlocksSectorZeroWithTheRightHalfAngle) {
   EXPECT_EQ(sector, 0);
   EXPECT_EQ(vfhBlockers(objects, robot, {}, p), std::vector<int>{1});
   EXPECT_TRUE(vfhBlockers(objects, robot, {false, true}, p).empty()) << "removed obstacles";
+}
+
+// The authors' VFH+ (VFHplus_mobile.py), as vfhPlus reimplements it. Approach from world -x.
+TEST(VfhPlus, EnlargedRadiusSectorsAndTheObstacleInTheWay) {
+  const VfhPlusParams p;
+  const double r = 0.035;
+  const ObjectXY target{1.0, 0.0};
+  // 0.035 + 0.002 + 0.035 + 0.035 + 0.01 = 0.117 m: an obstacle 0.10 m in front covers 90 deg.
+  VfhPlusResult h = vfhPlus(target, r, {{0.9, 0.0}}, {r}, 180, p);
+  EXPECT_FALSE(h.accessible);
+  EXPECT_EQ(h.in_the_way, 0);
+  ASSERT_EQ(h.magnitude.size(), 60u);
+  for (int m : h.magnitude) EXPECT_EQ(m, 1) << "round(c^2 (a - b d^2)) = 1 within d_max";
+  // At 0.30 m it covers asin(0.117 / 0.3) = 22.95 deg: the free sector nearest the centre is
+  // index 53 of linspace(-30, 30, 60), at +23.9 deg (index 6, at -23.9 deg, is one further).
+  h = vfhPlus(target, r, {{0.7, 0.0}}, {r}, 180, p);
+  EXPECT_TRUE(h.accessible);
+  EXPECT_NEAR(h.direction_deg, -30 + 53 * 60.0 / 59, 1e-9);
+  EXPECT_EQ(h.magnitude[29], 1);
+  EXPECT_EQ(h.magnitude[53], 0);
+  EXPECT_EQ(h.magnitude[6], 0);
+  EXPECT_EQ(h.magnitude[7], 1);
+  // Two obstacles over one sector add up; behind the target nothing counts.
+  h = vfhPlus(target, r, {{0.9, 0.0}, {0.88, 0.01}, {1.1, 0.0}}, {r, r, r}, 180, p);
+  EXPECT_EQ(h.magnitude[30], 2);
+  // Beyond d_max (+ r_robot + r_safety) an obstacle is ignored.
+  VfhPlusParams near = p;
+  near.d_max_m = 0.05;
+  EXPECT_TRUE(vfhPlus(target, r, {{0.9, 0.0}}, {r}, 180, near).accessible);
+  // The window follows the approach direction: from +y the same obstacle is off to the side.
+  EXPECT_TRUE(vfhPlus(target, r, {{0.7, 0.0}}, {r}, 90, p).accessible);
+}
+
+TEST(VfhPlus, TheGreedyChainMovesTheFirstAccessibleBlockerFirst) {
+  const VfhPlusParams p;
+  const double r = 0.035;
+  // Target (id 0) behind obstacle 1, which is itself behind obstacle 2 (nearest the robot);
+  // obstacle 3 stands far to the side.
+  const std::vector<ObjectXY> objects = {{1.10, 0.0}, {0.98, 0.0}, {0.87, 0.0}, {0.95, 0.30}};
+  EXPECT_EQ(vfhChainHead(objects, r, 0, {}, 180, p), 2) << "2 is accessible, 1 is not";
+  EXPECT_EQ(vfhChainHead(objects, r, 0, {2}, 180, p), 1);
+  EXPECT_EQ(vfhChainHead(objects, r, 0, {1, 2}, 180, p), 0);
+  EXPECT_EQ(vfhRemovalOrder(objects, r, 180, 3, p), (std::vector<int>{2, 1}));
+  EXPECT_TRUE(vfhRemovalOrder({{1.1, 0.0}, {0.95, 0.3}}, r, 180, 1, p).empty());
 }
 
 }  // namespace
