@@ -5,6 +5,8 @@
 #   results/bench/       the bench: table1.md, table2.md, episodes.csv, summary.json, plots, OMPL logs
 #   results/episode/     one vfh_plus episode, a frame per sub-action and a contact sheet
 #   results/play/        a scripted episode (relocate the blocker, grasp the target) and its motions
+#   results/calibration/ reach from the nominal and the best base, the gaps the gripper needs
+#   results/scene/       the exported MJCF of an instance (the scene the checks run on)
 #   results/bench_micro.json  the micro benchmarks (Google Benchmark JSON)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,6 +31,16 @@ for n in 05 10 15; do
       --width 960 --height 720 --out "results/renders/n${n}_instance0_${view}.png"
   done
 done
+echo "== scene calibration (a few minutes)" >&2
+mkdir -p results/calibration results/scene
+$ortamp calibrate --out results/calibration/scene_calibration.json > results/calibration/summary.txt
+/usr/bin/python3 scripts/plot_calibration.py results/calibration/scene_calibration.json \
+  results/calibration/reach.png
+$ortamp export --instance bench/instances/n10.json --index 0 --out results/scene/n10_instance0.xml
+build/ortamp urdf --out results/scene/panda_husky.urdf
+cmp -s results/scene/panda_husky.urdf scenes/panda_husky.urdf ||
+  { echo "error: scenes/panda_husky.urdf is not the URDF of the scene; run ortamp urdf" >&2; exit 1; }
+
 echo "== scripted episode" >&2
 mkdir -p results/play
 $ortamp play --instance tests/data/one_blocker_instance.json --actions tests/data/one_blocker_actions.json \

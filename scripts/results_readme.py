@@ -54,13 +54,16 @@ micro_rows = "\n".join([
     f"| fast collision verdict, 15 objects | {figure('BM_CollisionVerdictFast')} | (same verdict) |",
     f"| 640 × 480 render | {figure('BM_Render640x480/real_time', 'fps')} fps | ≥ 20 fps |",
     f"| IK solve, warm start | {figure('BM_IkWarmStart')} | ≤ 100 µs |",
-    f"| full step, four sub-actions: median | {figure(step, 'median_ms')} ms | ≤ 5 ms |",
+    f"| full step, four sub-actions: median | {figure(step, 'median_ms')} ms | ≤ 2 ms (goal 1 ms) |",
     f"| full step, four sub-actions: p99 | {figure(step, 'p99_ms')} ms | ≤ 50 ms |",
     f"| collision checks / IK solves per step | {figure(step, 'checks_per_step')} / "
     f"{figure(step, 'ik_per_step')} | |",
     f"| steps per second, random actions, one core | "
-    f"{figure('BM_EnvRandomActions/iterations:2000', 'steps_per_s')} | ≥ 200 |",
+    f"{figure('BM_EnvRandomActions/iterations:2000', 'steps_per_s')} | ≥ 400 (goal 1000) |",
 ])
+
+cal = json.load(open(os.path.join(root, "calibration", "scene_calibration.json")))
+reach, gaps = cal["reach"], cal["gaps"]
 
 page = f"""# Results
 
@@ -113,11 +116,39 @@ Planning time of successful episodes, median and 90th percentile (ms), from `sum
 
 "Proposed" is the paper's hybrid SAC (not yet in this suite); "Baseline" is its VFH+ baseline,
 our `vfh_plus`. Our instances are harder than the paper's: the target is never graspable at the
-start, the gripper's palm is 14 cm wide, and every motion is checked with IK, collision and
-planning; the oracle row shows how many of them are solvable at all within its search budget.
+start, the gripper is a Robotiq 2F-85 (knuckles 149 mm wide at full opening), the base at its
+nominal pose reaches only part of the board (see the calibration below), and every motion is
+checked with IK, collision and planning; the oracle row shows how many of them are solvable at all
+within its search budget.
 
 ![planning time](bench/planning_time.png)
 ![attempts](bench/attempts.png)
+
+## Scene calibration — `results/calibration/`
+
+`build/ortamp calibrate --out results/calibration/scene_calibration.json` (then
+`scripts/plot_calibration.py` draws `reach.png`)
+
+Measured with the environment's own grasp check (IK, approach lines, lift, planned motions,
+collisions), a lone object on a {1000 * reach['grid_m']:.0f} mm grid of {reach['poses']} positions,
+base positions every {1000 * reach['base_step_m']:.0f} mm along the rail:
+
+| graspable from | share of the board |
+|---|---|
+| the nominal base (x = {reach['nominal_base_x_m']:.2f} m) | {100 * reach['from_nominal_share']:.1f} % |
+| the best single base position (x = {reach['best_base_x_m']:.2f} m) | {100 * reach['from_best_base_share']:.1f} % |
+| some base position on the rail | {100 * reach['from_any_base_share']:.1f} % |
+
+The gap a neighbour must leave for the target to be graspable from some base (target at x =
+{gaps['target_x_m']:.2f} m, search step {1000 * gaps['resolution_m']:.0f} mm):
+{1000 * gaps['side_neighbour_m']:.1f} mm beside it, {1000 * gaps['front45_neighbour_m']:.1f} mm
+at 45° towards the robot; a lone object needs {1000 * gaps['side_wall_m']:.1f} mm to a side wall.
+
+![reach](calibration/reach.png)
+
+The exported scene of instance 0 of the N = 10 set is `scene/n10_instance0.xml` (`ortamp export`;
+keyframe `home`, objects as free bodies resting on the board) and the robot's URDF is
+`scene/panda_husky.urdf` (`ortamp urdf`, the same file as `scenes/panda_husky.urdf`).
 
 ## One episode, as pictures — `results/episode/`
 

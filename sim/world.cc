@@ -74,7 +74,10 @@ World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_obj
     return false;
   };
   gripper_pairs_.resize(num_objects);
+  object_pairs_.resize(num_objects);
   held_pairs_.resize(num_objects);
+  for (int g = 0; g < m->ngeom; ++g)
+    if (isRobot(g)) robot_geoms_.push_back(g);
   const auto addPair = [&](std::vector<Pair>& list, int g1, int g2) {
     if (m->geom_type[g1] > m->geom_type[g2]) std::swap(g1, g2);
     list.push_back({g1, g2});
@@ -95,7 +98,7 @@ World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_obj
       if (object >= 0) {
         // Object against a robot geom: through the filters, except that a held object meets
         // every link, and never the gripper holding it.
-        addPair(isGripper(other) ? gripper_pairs_[object] : pairs_, g1, g2);
+        addPair(isGripper(other) ? gripper_pairs_[object] : object_pairs_[object], g1, g2);
         continue;
       }
       if (!((m->geom_contype[g1] & m->geom_conaffinity[g2]) ||
@@ -174,12 +177,16 @@ bool outsideBox(const mjModel* m, const mjData* d, int b, const double* p, doubl
 
 }  // namespace
 
-template <typename Visit>
-void World::forEachActivePair(const mjData* d, Visit&& visit) const {
+template <typename Visit, typename Near>
+void World::forEachActivePair(const mjData* d, Visit&& visit, Near&& near) const {
   const int held = heldObject(d);
   for (const Pair& p : pairs_)
     if (!visit(p)) return;
   for (int k = 0; k < num_objects_; ++k) {
+    // The held object rides in the hand: always against the arm, never against its gripper.
+    if (k != held && !near(k)) continue;
+    for (const Pair& p : object_pairs_[k])
+      if (!visit(p)) return;
     if (k == held) continue;
     for (const Pair& p : gripper_pairs_[k])
       if (!visit(p)) return;
@@ -194,16 +201,20 @@ bool World::checksPair(const std::string& geom1, const std::string& geom2, int h
   MjDataPtr d = makeData();
   setHeldObject(d.get(), held);
   bool found = false;
-  forEachActivePair(d.get(), [&](const Pair& p) {
-    found = (p.g1 == a && p.g2 == b) || (p.g1 == b && p.g2 == a);
-    return !found;
-  });
+  forEachActivePair(
+      d.get(),
+      [&](const Pair& p) {
+        found = (p.g1 == a && p.g2 == b) || (p.g1 == b && p.g2 == a);
+        return !found;
+      },
+      [](int) { return true; });
   return found;
 }
 
 size_t World::candidatePairs() const {
   size_t n = pairs_.size();
   for (const auto& list : gripper_pairs_) n += list.size();
+  for (const auto& list : object_pairs_) n += list.size();
   return n;
 }
 
@@ -214,28 +225,55 @@ double World::clearance(mjData* d, double margin_m, double tolerance_m,
   const mjModel* m = model_;
   double closest = margin_m;
   const Pair* closest_p = nullptr;
+  // The box around every robot geom's bounding sphere (the held object's included): an object
+  // farther from it than its own bounding radius plus the margin meets no robot geom, so its
+  // pairs are skipped as a whole (most of the board, most of the time).
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  const auto grow = [&](int g) {
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::min(lo[i], d->geom_xpos[3 * g + i] - m->geom_rbound[g]);
+      hi[i] = std::max(hi[i], d->geom_xpos[3 * g + i] + m->geom_rbound[g]);
+    }
+  };
+  for (int g : robot_geoms_) grow(g);
+  const int held = heldObject(d);
+  if (held >= 0) grow(object_geom_[held]);
+  const auto near = [&](int k) {
+    const int g = object_geom_[k];
+    double out2 = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double v = d->geom_xpos[3 * g + i];
+      const double e = v < lo[i] ? lo[i] - v : v > hi[i] ? v - hi[i] : 0.0;
+      out2 += e * e;
+    }
+    const double r = m->geom_rbound[g] + closest;
+    return out2 <= r * r;
+  };
   // One guard for the whole pass; nothing inside has a destructor, so MuJoCo's error jump is safe.
   guardedMujocoCall([&] {
-    forEachActivePair(d, [&](const Pair& p) {
-      const int g1 = p.g1, g2 = p.g2;
-      const double* p1 = d->geom_xpos + 3 * g1;
-      const double* p2 = d->geom_xpos + 3 * g2;
-      const double dx = p1[0] - p2[0], dy = p1[1] - p2[1], dz = p1[2] - p2[2];
-      const double r1 = m->geom_rbound[g1], r2 = m->geom_rbound[g2];
-      const double reach = r1 + r2 + closest;
-      if (dx * dx + dy * dy + dz * dz > reach * reach) return true;
-      if (m->geom_type[g2] == mjGEOM_BOX && outsideBox(m, d, g2, p1, r1 + closest)) return true;
-      if (m->geom_type[g1] == mjGEOM_BOX && outsideBox(m, d, g1, p2, r2 + closest)) return true;
-      mjfCollision narrow = mjCOLLISIONFUNC[m->geom_type[g1]][m->geom_type[g2]];
-      if (!narrow) return true;
-      const int n = narrow(m, d, contacts, g1, g2, closest);
-      for (int i = 0; i < n; ++i)
-        if (contacts[i].dist < closest) {
-          closest = contacts[i].dist;
-          closest_p = &p;
-        }
-      return closest >= -tolerance_m;
-    });
+    forEachActivePair(
+        d,
+        [&](const Pair& p) {
+          const int g1 = p.g1, g2 = p.g2;
+          const double* p1 = d->geom_xpos + 3 * g1;
+          const double* p2 = d->geom_xpos + 3 * g2;
+          const double dx = p1[0] - p2[0], dy = p1[1] - p2[1], dz = p1[2] - p2[2];
+          const double r1 = m->geom_rbound[g1], r2 = m->geom_rbound[g2];
+          const double reach = r1 + r2 + closest;
+          if (dx * dx + dy * dy + dz * dz > reach * reach) return true;
+          if (m->geom_type[g2] == mjGEOM_BOX && outsideBox(m, d, g2, p1, r1 + closest)) return true;
+          if (m->geom_type[g1] == mjGEOM_BOX && outsideBox(m, d, g1, p2, r2 + closest)) return true;
+          mjfCollision narrow = mjCOLLISIONFUNC[m->geom_type[g1]][m->geom_type[g2]];
+          if (!narrow) return true;
+          const int n = narrow(m, d, contacts, g1, g2, closest);
+          for (int i = 0; i < n; ++i)
+            if (contacts[i].dist < closest) {
+              closest = contacts[i].dist;
+              closest_p = &p;
+            }
+          return closest >= -tolerance_m;
+        },
+        near);
   });
   if (closest_p && closest_pair) *closest_pair = pairName(closest_p->g1, closest_p->g2);
   return closest;

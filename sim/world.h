@@ -107,8 +107,9 @@ class World {
   // Calls visit(pair) for every pair that matters in d's state, until it returns false: the
   // robot against itself, the shelf and the objects; each object against the gripper unless it
   // is the held one; the held object against the shelf and the other objects.
-  template <typename Visit>
-  void forEachActivePair(const mjData* d, Visit&& visit) const;
+  // near(k) says whether object k can be close enough to matter (its pairs are skipped if not).
+  template <typename Visit, typename Near>
+  void forEachActivePair(const mjData* d, Visit&& visit, Near&& near) const;
 
   SceneConfig scene_;
   int num_objects_;
@@ -117,9 +118,11 @@ class World {
   std::array<int, 7> arm_qpos_{};
   std::array<int, 2> finger_qpos_{};
   int hand_body_ = -1;
-  std::vector<int> object_qpos_;                  // free-joint qpos address per object
-  std::vector<int> object_geom_;                  // geom id per object
-  std::vector<Pair> pairs_;                       // always checked
+  std::vector<int> object_qpos_;                 // free-joint qpos address per object
+  std::vector<int> object_geom_;                 // geom id per object
+  std::vector<Pair> pairs_;                      // always checked
+  std::vector<std::vector<Pair>> object_pairs_;  // [object]: against the arm and the base
+  std::vector<int> robot_geoms_;
   std::vector<std::vector<Pair>> gripper_pairs_;  // [object]: unless that object is held
   std::vector<std::vector<Pair>> held_pairs_;     // [object]: only while it is held
   std::array<double, 7> joint_reach_m_{};

@@ -10,6 +10,7 @@
 #include "sim/json_io.h"
 #include "sim/scene_builder.h"
 #include "sim/world.h"
+#include "tests/franka_dh.h"
 #include "tests/test_support.h"
 
 namespace ortamp {
@@ -17,22 +18,12 @@ namespace {
 
 using testing_support::defaultScene;
 
-// Franka's published modified DH parameters, written out here rather than read from the scene
-// configuration, so the test also catches a wrong configuration.
-const double kA[7] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
-const double kD[7] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
-const double kAlpha[7] = {0, -M_PI / 2, M_PI / 2, M_PI / 2, -M_PI / 2, M_PI / 2, M_PI / 2};
-const double kFlangeD = 0.107;
-
-// T_{i-1,i} = Rx(alpha) Tx(a) Rz(q) Tz(d), Craig's convention.
-Eigen::Isometry3d dhStep(double a, double d, double alpha, double q) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.rotate(Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX()));
-  t.translate(Eigen::Vector3d(a, 0, 0));
-  t.rotate(Eigen::AngleAxisd(q, Eigen::Vector3d::UnitZ()));
-  t.translate(Eigen::Vector3d(0, 0, d));
-  return t;
-}
+using testing_support::dhStep;
+using testing_support::kA;
+using testing_support::kAlpha;
+using testing_support::kD;
+using testing_support::kFlangeD;
+using testing_support::rotationAngle;
 
 Eigen::Isometry3d bodyPose(const mjData* d, int body) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -43,10 +34,6 @@ Eigen::Isometry3d bodyPose(const mjData* d, int body) {
     for (int j = 0; j < 3; ++j) r(i, j) = d->xmat[9 * body + 3 * i + j];
   t.linear() = r;
   return t;
-}
-
-double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return Eigen::AngleAxisd(a.transpose() * b).angle();
 }
 
 TEST(Scene, ForwardKinematicsMatchesModifiedDhAtRandomConfigurations) {
