@@ -562,3 +562,23 @@ TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
 
 }  // namespace
 }  // namespace ortamp
+
+namespace ortamp {
+namespace {
+
+TEST(Cli, CalibrateRefusesABadOutputBeforeMeasuring) {
+  const std::string dir = testing_support::tempDir("cli_calibrate");
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"--out " + dir, "is a folder"},
+           {"--out " + dir + "/c.txt", "ending in .json"},
+           {"--out " + dir + "/missing/c.json", "does not exist"},
+           {"--grid 0 --out " + dir + "/c.json", "--grid"}}) {
+    const auto r = testing_support::runCommand("timeout 20 " + kCli + " calibrate " + args);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.output;
+    EXPECT_NE(r.output.find(needle), std::string::npos) << r.output;
+    EXPECT_EQ(testing_support::lineCount(r.output), 1) << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace ortamp

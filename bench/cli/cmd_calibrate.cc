@@ -35,6 +35,7 @@ Runner addCalibrateCommand(CLI::App& app) {
                  "front edge)");
   return [o] {
     using nlohmann::json;
+    checkOutputFile(o->out, "--out", ".json");
     const SceneConfig scene = o->scene.load();
     const auto t0 = std::chrono::steady_clock::now();
     const ReachReport r = measureReach(scene, o->grid, o->base_step);
@@ -79,6 +80,7 @@ Runner addCalibrateCommand(CLI::App& app) {
         "gap a neighbour must leave: %.1f mm beside, %.1f mm at 45 deg in front; to a "
         "side wall: %.1f mm (target at x = %.3f m)\n",
         1000 * g.side_gap_m, 1000 * g.front45_gap_m, 1000 * g.wall_gap_m, g.target_x_m);
+    std::fflush(stdout);
     std::fprintf(stderr, "wrote %s (%.0f s)\n", o->out.c_str(), seconds);
     return 0;
   };
