@@ -273,3 +273,51 @@ TEST(Scene, FastCollisionVerdictAgreesWithMuJoCosFullPass) {
 
 }  // namespace
 }  // namespace ortamp
+
+namespace ortamp {
+namespace {
+
+TEST(Scene, GripperMatchesTheRobotiq2F85Figures) {
+  // The published 2F-85 model: fingertips 18.7 mm past the TCP, knuckles the widest part at
+  // +-74.5 mm (full opening) from 20 to 41 mm behind the TCP. Measured on MuJoCo's geoms, in the
+  // hand frame, with the gripper fully open.
+  const SceneConfig scene = defaultScene();
+  World world(scene, 1);
+  MjDataPtr d = world.makeData();
+  world.setGripperOpening(d.get(), scene.gripper.stroke_m);
+  mj_kinematics(world.model(), d.get());
+  const mjModel* m = world.model();
+  const Eigen::Isometry3d hand = bodyPose(d.get(), world.bodyId("panda_hand"));
+  double widest = 0, tip = -1, knuckle_near = 1, knuckle_far = 0;
+  const double tcp = scene.gripper.flange_to_tcp_m;
+  for (int g = 0; g < m->ngeom; ++g) {
+    const char* name = mj_id2name(m, mjOBJ_GEOM, g);
+    if (!name) continue;
+    const std::string n = name;
+    if (n.rfind("gripper_", 0) != 0 && n.find("_finger") == std::string::npos &&
+        n.find("_knuckle") == std::string::npos)
+      continue;
+    Eigen::Matrix3d r;
+    for (int i = 0; i < 9; ++i) r(i / 3, i % 3) = d->geom_xmat[9 * g + i];
+    const Eigen::Vector3d c(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d corner_local((k & 1 ? 1 : -1) * m->geom_size[3 * g],
+                                         (k & 2 ? 1 : -1) * m->geom_size[3 * g + 1],
+                                         (k & 4 ? 1 : -1) * m->geom_size[3 * g + 2]);
+      const Eigen::Vector3d p = hand.inverse() * (c + r * corner_local);
+      widest = std::max(widest, std::abs(p.y()));
+      tip = std::max(tip, p.z() - tcp);
+      if (n.find("_knuckle") != std::string::npos) {
+        knuckle_near = std::min(knuckle_near, tcp - p.z());
+        knuckle_far = std::max(knuckle_far, tcp - p.z());
+      }
+    }
+  }
+  EXPECT_NEAR(widest, 0.0745, 1e-9) << "the knuckles at full opening";
+  EXPECT_NEAR(tip, 0.0187, 1e-9) << "fingertips past the TCP";
+  EXPECT_NEAR(knuckle_near, 0.020, 1e-9);
+  EXPECT_NEAR(knuckle_far, 0.041, 1e-9);
+}
+
+}  // namespace
+}  // namespace ortamp
