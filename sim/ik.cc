@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include <ceres/ceres.h>
@@ -118,19 +119,27 @@ IkResult runIk(const ArmKinematics& kin, const IkOptions& opt, Functor functor, 
   Joints q;
   for (int i = 0; i < kN; ++i) q[i] = std::clamp(q_seed[i], lo[i], hi[i]);
 
-  // One problem for all starts: only the parameter values change between them, so the problem and
-  // the cost function are built once per call, on the stack, without transferring ownership.
+  // The bounded problem, built only when a start needs it (most solves end in TinySolver, and
+  // building a ceres::Problem costs about a hundred allocations). One problem for all starts:
+  // only the parameter values change between them, so it is built at most once per call, without
+  // transferring ownership.
   ceres::AutoDiffCostFunction<Functor, kResiduals, kN> cost(&functor, ceres::DO_NOT_TAKE_OWNERSHIP);
-  ceres::Problem::Options popts;
-  popts.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  popts.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  popts.enable_fast_removal = false;
-  ceres::Problem problem(popts);
-  problem.AddResidualBlock(&cost, nullptr, q.data());
-  for (int i = 0; i < kN; ++i) {
-    problem.SetParameterLowerBound(q.data(), i, lo[i]);
-    problem.SetParameterUpperBound(q.data(), i, hi[i]);
-  }
+  std::optional<ceres::Problem> problem;
+  const auto boundedProblem = [&]() -> ceres::Problem& {
+    if (!problem) {
+      ceres::Problem::Options popts;
+      popts.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      popts.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      popts.enable_fast_removal = false;
+      problem.emplace(popts);
+      problem->AddResidualBlock(&cost, nullptr, q.data());
+      for (int i = 0; i < kN; ++i) {
+        problem->SetParameterLowerBound(q.data(), i, lo[i]);
+        problem->SetParameterUpperBound(q.data(), i, hi[i]);
+      }
+    }
+    return *problem;
+  };
 
   // Early exit at a residual norm of 1/20 of the tighter tolerance: far enough inside that the
   // unweighted errors pass, near enough that a warm start takes two or three iterations.
@@ -213,7 +222,7 @@ IkResult runIk(const ArmKinematics& kin, const IkOptions& opt, Functor functor, 
     // Outside the limits, or the warm start: the bounded solver from the same start.
     q = start;
     ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
+    ceres::Solve(so, &boundedProblem(), &summary);
     if (consider(q, attempt)) break;
   }
   return best;
