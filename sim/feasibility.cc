@@ -261,7 +261,7 @@ Verdict FeasibilityChecker::handOver(const std::vector<ObjectXY>& objects, int o
     std::vector<RobotConfig>& line_in = picking ? empty_path : loaded_path;
     std::vector<RobotConfig>& line_out = picking ? loaded_path : empty_path;
     add("to_pregrasp", held_in, in.path, false, "");
-    add("approach", held_in, std::move(line_in), true, "");
+    add("approach", held_in, std::move(line_in), true, picking ? "grasp" : "");
     if (picking) {
       add("lift", object, std::move(lift_path), false, "");
     } else {
@@ -269,7 +269,6 @@ Verdict FeasibilityChecker::handOver(const std::vector<ObjectXY>& objects, int o
     }
     add("retreat", held_out, std::move(line_out), false, "");
     add("to_home", held_out, out.path, false, "");
-    if (picking) v.segments[1].event = "grasp";  // after the approach the fingers close
     v.ok = true;
     v.cause.clear();
     return v;

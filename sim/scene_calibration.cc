@@ -27,9 +27,9 @@ bool graspableFromSomeBase(FeasibilityChecker& check, const std::vector<ObjectXY
 }
 
 // The smallest gap in [0, hi] (to the resolution) for which ok(gap) holds, assuming ok is
-// monotone; hi if even hi fails.
+// monotone; NaN if even hi fails.
 double smallestGap(const std::function<bool(double)>& ok, double hi, double resolution) {
-  if (!ok(hi)) return hi;
+  if (!ok(hi)) return std::nan("");
   double lo = 0;
   if (ok(lo)) return lo;
   while (hi - lo > resolution) {
@@ -79,15 +79,19 @@ ReachReport measureReach(const SceneConfig& s, double grid_m, double base_step_m
 
 GapReport measureGaps(const SceneConfig& s, double target_x_m, double base_step_m,
                       double resolution_m) {
+  const double r = s.object.radius_m;
+  if (!(target_x_m >= s.workspaceXMin() + r && target_x_m <= s.workspaceXMax() - r))
+    throw UserError("the gap searches' target x " + std::to_string(target_x_m) +
+                    " m is not on the board (" + std::to_string(s.workspaceXMin() + r) + " to " +
+                    std::to_string(s.workspaceXMax() - r) + " m)");
   World one(s, 1), two(s, 2);
   FeasibilityChecker check_one(one), check_two(two);
   const std::vector<double> bases = rail(s, base_step_m);
   const double nominal = s.base.x_nominal_m;
-  const double r = s.object.radius_m;
   GapReport g;
   g.target_x_m = target_x_m;
   g.resolution_m = resolution_m;
-  const double hi = 0.1;
+  const double hi = GapReport::kLargestGapM;
   g.side_gap_m = smallestGap(
       [&](double gap) {
         return graspableFromSomeBase(check_two, {{target_x_m, 0.0}, {target_x_m, -(2 * r + gap)}},

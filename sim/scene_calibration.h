@@ -30,7 +30,9 @@ struct ReachReport {
   std::vector<std::vector<int>> pose_bases;
 };
 
+// Gaps are searched up to kLargestGapM; NaN where the target is not graspable even then.
 struct GapReport {
+  static constexpr double kLargestGapM = 0.1;
   double target_x_m = 0;     // where the target stands (y = 0)
   double side_gap_m = 0;     // neighbour beside the target (same x)
   double front45_gap_m = 0;  // neighbour at 45 degrees towards the robot
@@ -39,6 +41,7 @@ struct GapReport {
 };
 
 ReachReport measureReach(const SceneConfig& scene, double grid_m, double base_step_m);
+// Throws UserError when target_x_m does not put the target on the board.
 GapReport measureGaps(const SceneConfig& scene, double target_x_m, double base_step_m,
                       double resolution_m);
 

@@ -572,7 +572,9 @@ TEST(Cli, CalibrateRefusesABadOutputBeforeMeasuring) {
            {"--out " + dir, "is a folder"},
            {"--out " + dir + "/c.txt", "ending in .json"},
            {"--out " + dir + "/missing/c.json", "does not exist"},
-           {"--grid 0 --out " + dir + "/c.json", "--grid"}}) {
+           {"--grid 0 --out " + dir + "/c.json", "--grid"},
+           {"--grid 0.2 --base-step 0.2 --target-x 5 --out " + dir + "/c.json",
+            "not on the board"}}) {
     const auto r = testing_support::runCommand("timeout 20 " + kCli + " calibrate " + args);
     EXPECT_EQ(r.status, 2) << args << ": " << r.output;
     EXPECT_NE(r.output.find(needle), std::string::npos) << r.output;

@@ -233,19 +233,38 @@ TEST(SceneCalibration, TheBasePositionMattersAndTheMeasuredGapsAreTheThresholds)
   // The gap search's answer is a threshold: graspable at it, not a resolution step below.
   const double res = 0.002;
   const GapReport gaps = measureGaps(scene, scene.workspaceXMin() + 0.15, 0.04, res);
-  World two(scene, 2);
-  FeasibilityChecker check(two);
+  // Each answer is a threshold: graspable from some base at it, not 2 resolution steps below.
+  World one(scene, 1), two(scene, 2);
+  FeasibilityChecker check_one(one), check_two(two);
   const double x = gaps.target_x_m, r = scene.object.radius_m;
-  const auto graspable = [&](double gap) {
+  const auto fromSomeBase = [&](FeasibilityChecker& check, const std::vector<ObjectXY>& board) {
+    if (check.grasp(board, 0, scene.base.x_nominal_m, 1).ok) return true;
     for (double b = scene.base.x_min_m; b <= scene.base.x_max_m + 1e-9; b += 0.04)
-      if (check.grasp({{x, 0.0}, {x, -(2 * r + gap)}}, 0, b, 1).ok) return true;
-    return check.grasp({{x, 0.0}, {x, -(2 * r + gap)}}, 0, scene.base.x_nominal_m, 1).ok;
+      if (check.grasp(board, 0, b, 1).ok) return true;
+    return false;
   };
-  EXPECT_TRUE(graspable(gaps.side_gap_m));
-  EXPECT_FALSE(graspable(gaps.side_gap_m - 2 * res));
+  const auto side = [&](double gap) {
+    return fromSomeBase(check_two, {{x, 0.0}, {x, -(2 * r + gap)}});
+  };
+  const auto front45 = [&](double gap) {
+    const double d = (2 * r + gap) / std::sqrt(2.0);
+    return fromSomeBase(check_two, {{x, 0.0}, {x - d, -d}});
+  };
+  const auto wall = [&](double gap) {
+    return fromSomeBase(check_one, {{x, scene.workspaceYMax() - r - gap}});
+  };
+  EXPECT_TRUE(side(gaps.side_gap_m));
+  EXPECT_FALSE(side(gaps.side_gap_m - 2 * res));
+  EXPECT_TRUE(front45(gaps.front45_gap_m));
+  EXPECT_FALSE(front45(gaps.front45_gap_m - 2 * res));
+  EXPECT_TRUE(wall(gaps.wall_gap_m));
+  EXPECT_FALSE(wall(gaps.wall_gap_m - 2 * res));
   EXPECT_GT(gaps.side_gap_m, 0.01);
   EXPECT_GT(gaps.front45_gap_m, gaps.side_gap_m) << "a neighbour ahead meets the knuckles";
   EXPECT_GT(gaps.wall_gap_m, 0.01);
+  // A target off the board is bad input.
+  testing_support::expectUserError(
+      [&] { measureGaps(scene, scene.workspaceXMax() + 0.1, 0.04, res); }, "not on the board");
 }
 
 }  // namespace

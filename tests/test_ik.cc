@@ -244,7 +244,15 @@ TEST(PandaIk, ReachBoundHoldsAtEveryConfigurationAndIsTight) {
   const GraspPose far{{scene.base.x_min_m + 1.4, 0.0, 0.5}, 0.0};
   const IkResult r = ik.solve(far, scene.base.x_min_m, scene.arm.q_home_rad);
   EXPECT_FALSE(r.success);
-  EXPECT_GT(r.position_error_m, 0.1);
+  EXPECT_EQ(r.restarts_used, 0);
+  // The reported error is the flange's distance beyond the bound: the grasp was not iterated.
+  const Eigen::Vector3d flange =
+      far.tcp_world_m -
+      (kin.tcpPose(0.0, zero).translation() - kin.flangePose(0.0, zero).translation()).norm() *
+          Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d shoulder_there = shoulder + Eigen::Vector3d(scene.base.x_min_m, 0, 0);
+  EXPECT_NEAR(r.position_error_m, (flange - shoulder_there).norm() - ik.shoulderToFlangeMaxM(),
+              1e-9);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // `ortamp calibrate`: how much the base position matters and how wide a gap the gripper needs,
 // measured with the environment's own grasp check (sim/scene_calibration.h).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -18,7 +19,8 @@ Runner addCalibrateCommand(CLI::App& app) {
     SceneOption scene;
     std::string out;
     double grid = 0.02, base_step = 0.02, resolution = 0.001;
-    double target_x = -1;
+    double target_x = 0;
+    bool has_target_x = false;
   };
   auto o = std::make_shared<Opts>();
   o->scene.addOption(app);
@@ -32,15 +34,17 @@ Runner addCalibrateCommand(CLI::App& app) {
       ->check(CLI::Range(0.0005, 0.01));
   app.add_option("--target-x", o->target_x,
                  "x of the target in the gap searches, m (default: 0.15 m behind the board's "
-                 "front edge)");
+                 "front edge)")
+      ->each([o](const std::string&) { o->has_target_x = true; });
   return [o] {
     using nlohmann::json;
     checkOutputFile(o->out, "--out", ".json");
     const SceneConfig scene = o->scene.load();
     const auto t0 = std::chrono::steady_clock::now();
-    const ReachReport r = measureReach(scene, o->grid, o->base_step);
-    const double target_x = o->target_x > 0 ? o->target_x : scene.workspaceXMin() + 0.15;
+    const double target_x = o->has_target_x ? o->target_x : scene.workspaceXMin() + 0.15;
+    // The gaps first: they refuse a target off the board before any measuring.
     const GapReport g = measureGaps(scene, target_x, o->base_step, o->resolution);
+    const ReachReport r = measureReach(scene, o->grid, o->base_step);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto share = [&](int n) { return r.poses ? static_cast<double>(n) / r.poses : 0.0; };
@@ -76,10 +80,19 @@ Runner addCalibrateCommand(CLI::App& app) {
         "%.3f m): %.1f %%, from the best base (x = %.3f m): %.1f %%, from some base: %.1f %%\n",
         1000 * r.grid_m, r.poses, scene.base.x_nominal_m, 100 * share(r.from_nominal),
         r.best_base_x_m, 100 * share(r.from_best_base), 100 * share(r.from_any_base));
+    const auto mm = [](double gap_m) {
+      char buf[48];
+      if (std::isnan(gap_m))
+        std::snprintf(buf, sizeof buf, "none up to %.0f mm", 1000 * GapReport::kLargestGapM);
+      else
+        std::snprintf(buf, sizeof buf, "%.1f mm", 1000 * gap_m);
+      return std::string(buf);
+    };
     std::printf(
-        "gap a neighbour must leave: %.1f mm beside, %.1f mm at 45 deg in front; to a "
-        "side wall: %.1f mm (target at x = %.3f m)\n",
-        1000 * g.side_gap_m, 1000 * g.front45_gap_m, 1000 * g.wall_gap_m, g.target_x_m);
+        "gap a neighbour must leave: %s beside, %s at 45 deg in front; to a side wall: %s "
+        "(target at x = %.3f m)\n",
+        mm(g.side_gap_m).c_str(), mm(g.front45_gap_m).c_str(), mm(g.wall_gap_m).c_str(),
+        g.target_x_m);
     std::fflush(stdout);
     std::fprintf(stderr, "wrote %s (%.0f s)\n", o->out.c_str(), seconds);
     return 0;
