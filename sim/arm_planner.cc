@@ -65,11 +65,15 @@ ArmPlanner::ArmPlanner(const World& world, const ArmKinematics& kinematics)
 }
 
 double ArmPlanner::gripperTravel(const RobotConfig& a, const RobotConfig& b) const {
-  const Eigen::Isometry3d ha = kin_.handPose(a.base_x_m, a.arm_q_rad),
-                          hb = kin_.handPose(b.base_x_m, b.arm_q_rad);
+  return gripperTravel(kin_.handPose(a.base_x_m, a.arm_q_rad),
+                       kin_.handPose(b.base_x_m, b.arm_q_rad));
+}
+
+double ArmPlanner::gripperTravel(const Eigen::Isometry3d& hand_a,
+                                 const Eigen::Isometry3d& hand_b) const {
   double travel = 0;
   for (const Eigen::Vector3d& c : gripper_corners_)
-    travel = std::max(travel, (ha * c - hb * c).norm());
+    travel = std::max(travel, (hand_a * c - hand_b * c).norm());
   return travel;
 }
 
@@ -82,45 +86,60 @@ bool ArmPlanner::isFree(mjData* d, const RobotConfig& c, std::string* cause) con
   return !hit;
 }
 
-double ArmPlanner::clearanceOf(mjData* d, const RobotConfig& c, std::string* cause) const {
+ArmPlanner::Probe ArmPlanner::probe(mjData* d, const RobotConfig& c, std::string* cause) const {
   const EnvConfig& e = world_.scene().env;
   world_.setRobot(d, c);
   std::string pair;
-  const double clear =
-      world_.clearance(d, e.clearance_margin_m, e.collision_tolerance_m, cause ? &pair : nullptr);
-  if (clear < -e.collision_tolerance_m && cause) *cause = "collision " + pair;
-  return clear;
+  Probe p;
+  p.config = c;
+  p.m = world_.probeMotion(d, e.clearance_cap_m, e.clearance_margin_m, e.collision_tolerance_m,
+                           cause ? &pair : nullptr);
+  if (p.m.clearance_m < -e.collision_tolerance_m && cause) *cause = "collision " + pair;
+  return p;
 }
 
-bool ArmPlanner::certify(mjData* d, const RobotConfig& a, double ca, const RobotConfig& b,
-                         double cb, int depth, std::string* cause, int* checks) const {
+bool ArmPlanner::certify(mjData* d, const Probe& a, const Probe& b, int depth, std::string* cause,
+                         int* checks) const {
   const double tol = world_.scene().env.collision_tolerance_m;
-  if (ca + cb + 2 * tol >= world_.motionBound(a, b)) return true;
+  const auto bounds = world_.certificateBounds(a.config, a.m, b.config, b.m);
+  int worst = -1;
+  double worst_excess = 0;
+  for (int g = 0; g < World::kMotionGroups; ++g) {
+    const double excess =
+        bounds[g] - (a.m.group_clearance_m[g] + b.m.group_clearance_m[g] + 2 * tol);
+    if (excess > worst_excess) {
+      worst_excess = excess;
+      worst = g;
+    }
+  }
+  if (worst < 0) return true;
   if (depth >= kMaxSplitDepth) {
     if (cause) {
       char buf[160];
       std::snprintf(buf, sizeof buf,
                     "no clearance to certify the motion (%.1f and %.1f mm at the ends of a %.2f mm "
                     "piece)",
-                    1000 * ca, 1000 * cb, 1000 * world_.motionBound(a, b));
+                    1000 * a.m.group_clearance_m[worst], 1000 * b.m.group_clearance_m[worst],
+                    1000 * bounds[worst]);
       *cause = buf;
     }
     return false;
   }
-  const RobotConfig mid = interpolate(a, b, 0.5);
   ++*checks;
-  const double cm = clearanceOf(d, mid, cause);
-  if (cm < -tol) return false;
-  return certify(d, a, ca, mid, cm, depth + 1, cause, checks) &&
-         certify(d, mid, cm, b, cb, depth + 1, cause, checks);
+  const Probe mid = probe(d, interpolate(a.config, b.config, 0.5), cause);
+  if (mid.m.clearance_m < -tol) return false;
+  return certify(d, a, mid, depth + 1, cause, checks) &&
+         certify(d, mid, b, depth + 1, cause, checks);
 }
 
-void ArmPlanner::appendWaypoints(const RobotConfig& a, const RobotConfig& b, int depth,
+void ArmPlanner::appendWaypoints(const RobotConfig& a, const Eigen::Isometry3d& hand_a,
+                                 const RobotConfig& b, const Eigen::Isometry3d& hand_b, int depth,
                                  std::vector<RobotConfig>* out) const {
-  if (depth < 12 && gripperTravel(a, b) > world_.scene().env.waypoint_spacing_m) {
+  if (depth < 12 && gripperTravel(hand_a, hand_b) > world_.scene().env.waypoint_spacing_m) {
     const RobotConfig mid = interpolate(a, b, 0.5);
-    appendWaypoints(a, mid, depth + 1, out);
-    appendWaypoints(mid, b, depth + 1, out);
+    const Eigen::Isometry3d hand_mid = kin_.handPose(mid.base_x_m, mid.arm_q_rad);
+    appendWaypoints(a, hand_a, mid, hand_mid, depth + 1, out);
+    appendWaypoints(mid, hand_mid, b, hand_b, depth + 1, out);
     return;
   }
   out->push_back(b);
@@ -131,15 +150,17 @@ bool ArmPlanner::checkPath(mjData* d, const std::vector<RobotConfig>& points,
   const double tol = world_.scene().env.collision_tolerance_m;
   if (points.empty()) return true;
   ++*checks;
-  double prev = clearanceOf(d, points[0], cause);
-  if (prev < -tol) return false;
+  Probe prev = probe(d, points[0], cause);
+  if (prev.m.clearance_m < -tol) return false;
   for (size_t k = 1; k < points.size(); ++k) {
     ++*checks;
-    const double next = clearanceOf(d, points[k], cause);
-    if (next < -tol) return false;
-    if (!certify(d, points[k - 1], prev, points[k], next, 0, cause, checks)) return false;
-    if (out) appendWaypoints(points[k - 1], points[k], 0, out);
-    prev = next;
+    Probe next = probe(d, points[k], cause);
+    if (next.m.clearance_m < -tol) return false;
+    if (!certify(d, prev, next, 0, cause, checks)) return false;
+    if (out)
+      appendWaypoints(points[k - 1], kin_.handPose(points[k - 1].base_x_m, points[k - 1].arm_q_rad),
+                      points[k], kin_.handPose(points[k].base_x_m, points[k].arm_q_rad), 0, out);
+    prev = std::move(next);
   }
   return true;
 }

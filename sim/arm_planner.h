@@ -1,14 +1,18 @@
 // Collision-free motions of the robot, checked soundly between the configurations it checks.
 //
-// Soundness: along the straight line from a to b in (base, joint) space no point of the robot or
-// of a held object moves by more than B = World::motionBound(a, b) relative to anything else.
-// If c_a and c_b are the clearances at the ends (signed distances, capped at the scene's
-// clearance_margin_m), a point at fraction t has clearance >= max(c_a - tB, c_b - (1 - t)B) >=
-// (c_a + c_b - B) / 2. So when c_a + c_b + 2 tol >= B the whole line penetrates nothing by more
-// than the collision tolerance tol; otherwise the line is split at its middle, which is checked,
-// and each half is certified the same way. Far from obstacles this checks a long motion with a
-// few checks; in a narrow gap it refines until the gap certifies the motion, or gives up after
-// kMaxSplitDepth halvings (a motion that grazes at zero clearance cannot be certified).
+// Soundness: take one pair of geoms and the straight line from a to b in (base, joint) space.
+// If every point of one member moves relative to the other so that |p(t) - p(0)| + |p(t) - p(1)|
+// <= S for all t, and c_a, c_b are the pair's clearances at the ends (signed distances), then at
+// every t either |p(t) - p(0)| <= c_a or |p(t) - p(1)| <= c_b when c_a + c_b >= S: the pair
+// does not penetrate. World::certificateBounds gives such an S per group of pairs (the pairs
+// moved by the same joints: the gripper against the shelf, link 4 against link 1, ...), and
+// World::probeMotion the clearance per group (exact within the scene's clearance_margin_m, a
+// bounding-volume lower bound up to clearance_cap_m). So when c_a + c_b + 2 tol >= S for every
+// group, the line penetrates nothing by more than the collision tolerance tol; otherwise it is
+// split at its middle, which is checked, and each half is certified the same way. Far from
+// obstacles this checks a long motion with a few checks; in a narrow gap it refines until the
+// gap certifies the motion, or gives up after kMaxSplitDepth halvings (a motion that grazes at
+// zero clearance cannot be certified).
 //
 // Arm motions with the base fixed: first the straight joint-space line, and if that collides,
 // OMPL's RRT-Connect followed by a greedy, deterministic shortcut, then the sound check above on
@@ -66,15 +70,22 @@ class ArmPlanner {
   // largest displacement of the corners of a box around gripper and held object (exact for the
   // endpoints of a rigid motion, since the largest displacement of a box is at a corner).
   double gripperTravel(const RobotConfig& a, const RobotConfig& b) const;
+  double gripperTravel(const Eigen::Isometry3d& hand_a, const Eigen::Isometry3d& hand_b) const;
 
  private:
-  // The clearance of c (see World::clearance), capped at the scene's margin.
-  double clearanceOf(mjData* d, const RobotConfig& c, std::string* cause) const;
-  // Certifies the line a..b given the clearances at its ends, splitting as described above.
-  bool certify(mjData* d, const RobotConfig& a, double ca, const RobotConfig& b, double cb,
-               int depth, std::string* cause, int* checks) const;
+  // One checked configuration: its clearance (see World::clearance, capped at the scene's
+  // margin) and the reach of each joint's distal points from its axis (World::axisReach).
+  struct Probe {
+    RobotConfig config;
+    World::MotionProbe m;
+  };
+  Probe probe(mjData* d, const RobotConfig& c, std::string* cause) const;
+  // Certifies the line a..b given what was probed at its ends, splitting as described above.
+  bool certify(mjData* d, const Probe& a, const Probe& b, int depth, std::string* cause,
+               int* checks) const;
   // Appends waypoints after a up to b, each piece at most the spacing of gripper travel.
-  void appendWaypoints(const RobotConfig& a, const RobotConfig& b, int depth,
+  void appendWaypoints(const RobotConfig& a, const Eigen::Isometry3d& hand_a, const RobotConfig& b,
+                       const Eigen::Isometry3d& hand_b, int depth,
                        std::vector<RobotConfig>* out) const;
 
   const World& world_;

@@ -171,6 +171,7 @@ void checkRanges(const json& root, const std::string& path) {
   range("env", "collision_tolerance_m", 0, 0.005, "m", true);
   range("env", "planner_max_checks", 1, 1e7, "checks");
   range("env", "clearance_margin_m", 0, 0.1, "m", true);
+  range("env", "clearance_cap_m", 0, 0.5, "m", true);
   for (const char* r : {"reward_success", "reward_relocation", "reward_fail_i", "reward_fail_ii",
                         "reward_fail_iii", "reward_fail_iv", "reward_truncation"})
     range("env", r, -1e6, 1e6, "");
@@ -314,6 +315,7 @@ SceneConfig loadSceneConfig(const std::string& path) {
   e.waypoint_spacing_m = env.positive("waypoint_spacing_m");
   e.collision_tolerance_m = env.positive("collision_tolerance_m");
   e.clearance_margin_m = env.positive("clearance_margin_m");
+  e.clearance_cap_m = env.positive("clearance_cap_m");
   e.planner_max_checks = env.integer("planner_max_checks");
   e.reward_success = env.number("reward_success");
   e.reward_relocation = env.number("reward_relocation");
@@ -331,6 +333,8 @@ SceneConfig loadSceneConfig(const std::string& path) {
     throw UserError(env.context() + ": waypoint_spacing_m must be <= 0.01 m");
   if (e.clearance_margin_m > 0.1)
     throw UserError(env.context() + ": clearance_margin_m must be <= 0.1 m");
+  if (e.clearance_cap_m < e.clearance_margin_m)
+    throw UserError(env.context() + ": clearance_cap_m must be >= clearance_margin_m");
   if (e.planner_max_checks < 1)
     throw UserError(env.context() + ": planner_max_checks must be >= 1");
   if (e.max_actions < 0) throw UserError(env.context() + ": max_actions must be >= 0");

@@ -116,10 +116,13 @@ struct EnvConfig {
   double max_joint_step_rad = 0;     // a larger jump between two line samples is an IK branch jump
   double waypoint_spacing_m = 0;     // max travel of any gripper point between trajectory waypoints
   double collision_tolerance_m = 0;  // penetration below this is a resting contact
-  // How far the collision pass looks for the clearance that certifies a motion between two
-  // checked configurations (see ArmPlanner): larger skips more checks in free space, and costs
-  // more narrow-phase calls per check.
+  // How far the collision pass looks for the exact clearance that certifies a motion between
+  // two checked configurations (see ArmPlanner): larger skips more checks near obstacles, and
+  // costs more narrow-phase calls per check.
   double clearance_margin_m = 0;
+  // Beyond the margin, up to this cap, a pair's clearance is the lower bound its bounding
+  // volumes give (no narrow phase): long motions in free space certify with few checks.
+  double clearance_cap_m = 0;
   int planner_max_checks = 0;  // RRT-Connect budget in collision checks (no wall-clock limit)
   // Rewards (paper, Sec. 3.2.3): positive for the target, negative per rearranging action, larger
   // penalties for earlier failures, a penalty when the action count reaches M_a.

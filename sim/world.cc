@@ -76,11 +76,37 @@ World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_obj
   gripper_pairs_.resize(num_objects);
   object_pairs_.resize(num_objects);
   held_pairs_.resize(num_objects);
-  for (int g = 0; g < m->ngeom; ++g)
-    if (isRobot(g)) robot_geoms_.push_back(g);
+  for (int i = 0; i < 7; ++i) arm_joint_[i] = mj_name2id(m, mjOBJ_JOINT, armJointName(i).c_str());
+  // A geom's level: the arm joints on the way from the base to its body.
+  geom_level_.assign(m->ngeom, -1);
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (!isRobot(g)) continue;
+    robot_geoms_.push_back(g);
+    int level = 0;
+    for (int j : arm_joint_)
+      if (inSubtree(m->geom_bodyid[g], m->jnt_bodyid[j])) ++level;
+    geom_level_[g] = level;
+    level_geoms_[level].push_back(g);
+  }
+  const auto groupOf = [](int level1, int level2) {
+    const int k = std::max(level1, level2), lo = std::min(level1, level2);
+    return k == lo ? kMotionGroups : groupIndex(k, lo);
+  };
   const auto addPair = [&](std::vector<Pair>& list, int g1, int g2) {
     if (m->geom_type[g1] > m->geom_type[g2]) std::swap(g1, g2);
-    list.push_back({g1, g2});
+    const int o1 = object_of_geom[g1], o2 = object_of_geom[g2];
+    Pair p{g1, g2, groupOf(geom_level_[g1], geom_level_[g2]), -1, kMotionGroups};
+    if (o1 >= 0 || o2 >= 0) {
+      // An object's pairs: with the shelf or another object they matter only while it is held
+      // (at level 7 against the world); with a robot geom at level L the group is (L, world),
+      // or (7, L) while held.
+      p.object = o1 >= 0 ? o1 : o2;
+      const int other = o1 >= 0 ? g2 : g1;
+      const int level = geom_level_[other];
+      p.group = level >= 0 ? groupOf(level, -1) : groupOf(7, -1);
+      p.held_group = groupOf(7, level);
+    }
+    list.push_back(p);
   };
   for (int g1 = 0; g1 < m->ngeom; ++g1)
     for (int g2 = g1 + 1; g2 < m->ngeom; ++g2) {
@@ -122,7 +148,7 @@ World::World(const SceneConfig& scene, int num_objects) : scene_(scene), num_obj
   const double held_reach = scene.gripper.flange_to_tcp_m +
                             std::hypot(scene.object.radius_m, 0.5 * scene.object.height_m);
   for (int i = 0; i < 7; ++i) {
-    const int root = m->jnt_bodyid[mj_name2id(m, mjOBJ_JOINT, armJointName(i).c_str())];
+    const int root = m->jnt_bodyid[arm_joint_[i]];
     double reach = 0;
     for (int b = 0; b < m->nbody; ++b) {
       if (!inSubtree(b, root)) continue;
@@ -157,11 +183,11 @@ std::string World::pairName(int g1, int g2) const {
 
 namespace {
 
-// True when a geom with centre p and bounding radius r lies wholly outside box geom b (in any
-// orientation): then no contact between them can penetrate, so the narrow phase may be skipped.
-// The big shelf boards and the chassis pass every bounding-sphere test near them; this test is
-// what keeps the narrow phase to the pairs that are really close.
-bool outsideBox(const mjModel* m, const mjData* d, int b, const double* p, double r) {
+// The distance from point p to box geom b (0 inside). A geom with centre p and bounding radius r
+// is at least this minus r away from the box: the big shelf boards and the chassis pass every
+// bounding-sphere test near them; this bound is what keeps the narrow phase to the pairs that are
+// really close.
+double boxDistance(const mjModel* m, const mjData* d, int b, const double* p) {
   const double* c = d->geom_xpos + 3 * b;
   const double* R = d->geom_xmat + 9 * b;  // row-major: columns are the box axes in the world
   const double* half = m->geom_size + 3 * b;
@@ -172,7 +198,7 @@ bool outsideBox(const mjModel* m, const mjData* d, int b, const double* p, doubl
     const double excess = std::abs(local) - half[i];
     if (excess > 0) out2 += excess * excess;
   }
-  return out2 > r * r;
+  return std::sqrt(out2);
 }
 
 }  // namespace
@@ -220,14 +246,26 @@ size_t World::candidatePairs() const {
 
 double World::clearance(mjData* d, double margin_m, double tolerance_m,
                         std::string* closest_pair) const {
+  return scanPairs(d, margin_m, margin_m, tolerance_m, nullptr, closest_pair);
+}
+
+double World::clearance(mjData* d, double margin_m, double exact_within_m, double tolerance_m,
+                        std::string* closest_pair) const {
+  return scanPairs(d, margin_m, exact_within_m, tolerance_m, nullptr, closest_pair);
+}
+
+double World::scanPairs(mjData* d, double cap_m, double exact_within_m, double tolerance_m,
+                        double* groups, std::string* closest_pair) const {
   updatePoses(d);
   thread_local mjContact contacts[mjMAXCONPAIR];
   const mjModel* m = model_;
-  double closest = margin_m;
+  double closest = cap_m;  // over all pairs
+  double single = cap_m;   // the one slot when there are no groups
+  if (groups) std::fill(groups, groups + kMotionGroups + 1, cap_m);
   const Pair* closest_p = nullptr;
   // The box around every robot geom's bounding sphere (the held object's included): an object
-  // farther from it than its own bounding radius plus the margin meets no robot geom, so its
-  // pairs are skipped as a whole (most of the board, most of the time).
+  // farther from it than its own bounding radius plus the cap meets no robot geom within the
+  // cap, so its pairs are skipped as a whole (most of the board, most of the time).
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   const auto grow = [&](int g) {
     for (int i = 0; i < 3; ++i) {
@@ -246,7 +284,7 @@ double World::clearance(mjData* d, double margin_m, double tolerance_m,
       const double e = v < lo[i] ? lo[i] - v : v > hi[i] ? v - hi[i] : 0.0;
       out2 += e * e;
     }
-    const double r = m->geom_rbound[g] + closest;
+    const double r = m->geom_rbound[g] + (groups ? cap_m : closest);
     return out2 <= r * r;
   };
   // One guard for the whole pass; nothing inside has a destructor, so MuJoCo's error jump is safe.
@@ -254,29 +292,142 @@ double World::clearance(mjData* d, double margin_m, double tolerance_m,
     forEachActivePair(
         d,
         [&](const Pair& p) {
+          double& slot =
+              groups ? groups[p.object >= 0 && p.object == held ? p.held_group : p.group] : single;
           const int g1 = p.g1, g2 = p.g2;
           const double* p1 = d->geom_xpos + 3 * g1;
           const double* p2 = d->geom_xpos + 3 * g2;
           const double dx = p1[0] - p2[0], dy = p1[1] - p2[1], dz = p1[2] - p2[2];
           const double r1 = m->geom_rbound[g1], r2 = m->geom_rbound[g2];
-          const double reach = r1 + r2 + closest;
-          if (dx * dx + dy * dy + dz * dz > reach * reach) return true;
-          if (m->geom_type[g2] == mjGEOM_BOX && outsideBox(m, d, g2, p1, r1 + closest)) return true;
-          if (m->geom_type[g1] == mjGEOM_BOX && outsideBox(m, d, g1, p2, r2 + closest)) return true;
-          mjfCollision narrow = mjCOLLISIONFUNC[m->geom_type[g1]][m->geom_type[g2]];
-          if (!narrow) return true;
-          const int n = narrow(m, d, contacts, g1, g2, closest);
-          for (int i = 0; i < n; ++i)
-            if (contacts[i].dist < closest) {
-              closest = contacts[i].dist;
-              closest_p = &p;
-            }
+          const double reach = r1 + r2 + slot;
+          const double dist2 = dx * dx + dy * dy + dz * dz;
+          if (dist2 > reach * reach) return true;
+          // A lower bound on the pair's distance from its bounding volumes: the spheres, and a
+          // sphere against a box.
+          double bound = std::sqrt(dist2) - r1 - r2;
+          if (m->geom_type[g2] == mjGEOM_BOX)
+            bound = std::max(bound, boxDistance(m, d, g2, p1) - r1);
+          if (m->geom_type[g1] == mjGEOM_BOX)
+            bound = std::max(bound, boxDistance(m, d, g1, p2) - r2);
+          if (bound >= slot) return true;
+          double found = slot;
+          if (bound >= exact_within_m) {
+            // Far enough that the bound serves a certificate as well as the exact distance.
+            found = bound;
+          } else if (mjfCollision narrow = mjCOLLISIONFUNC[m->geom_type[g1]][m->geom_type[g2]]) {
+            const int n = narrow(m, d, contacts, g1, g2, slot);
+            for (int i = 0; i < n; ++i) found = std::min(found, contacts[i].dist);
+          }
+          if (found < slot) slot = found;
+          if (found < closest) {
+            closest = found;
+            closest_p = &p;
+          }
           return closest >= -tolerance_m;
         },
         near);
   });
   if (closest_p && closest_pair) *closest_pair = pairName(closest_p->g1, closest_p->g2);
   return closest;
+}
+
+World::MotionProbe World::probeMotion(mjData* d, double cap_m, double exact_within_m,
+                                      double tolerance_m, std::string* closest_pair) const {
+  MotionProbe probe;
+  probe.held = heldObject(d);
+  double groups[kMotionGroups + 1];
+  probe.clearance_m = scanPairs(d, cap_m, exact_within_m, tolerance_m, groups, closest_pair);
+  std::copy(groups, groups + kMotionGroups, probe.group_clearance_m.begin());
+  const mjModel* m = model_;
+  const int held = heldObject(d);
+  for (int i = 0; i < 7; ++i) {
+    const double* o = d->xanchor + 3 * arm_joint_[i];
+    const double* w = d->xaxis + 3 * arm_joint_[i];  // unit length
+    const auto fromAxis = [&](int g) {
+      const double* p = d->geom_xpos + 3 * g;
+      const double v[3] = {p[0] - o[0], p[1] - o[1], p[2] - o[2]};
+      const double c[3] = {v[1] * w[2] - v[2] * w[1], v[2] * w[0] - v[0] * w[2],
+                           v[0] * w[1] - v[1] * w[0]};
+      return std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) + m->geom_rbound[g];
+    };
+    for (int k = i + 1; k <= 7; ++k) {
+      double r = 0;
+      for (int g : level_geoms_[k]) r = std::max(r, fromAxis(g));
+      if (k == 7 && held >= 0) r = std::max(r, fromAxis(object_geom_[held]));
+      probe.axis_reach_m[k][i] = r;
+    }
+  }
+  const auto pose = [&](int g) {
+    std::array<double, 12> x;
+    std::copy(d->geom_xpos + 3 * g, d->geom_xpos + 3 * g + 3, x.begin());
+    std::copy(d->geom_xmat + 9 * g, d->geom_xmat + 9 * g + 9, x.begin() + 3);
+    return x;
+  };
+  probe.geom_pose.reserve(robot_geoms_.size() + 1);
+  for (int g : robot_geoms_) probe.geom_pose.push_back(pose(g));
+  if (held >= 0) probe.geom_pose.push_back(pose(object_geom_[held]));
+  return probe;
+}
+
+std::array<double, World::kMotionGroups> World::certificateBounds(const RobotConfig& a,
+                                                                  const MotionProbe& pa,
+                                                                  const RobotConfig& b,
+                                                                  const MotionProbe& pb) const {
+  std::array<double, 7> dq;
+  for (int i = 0; i < 7; ++i) dq[i] = std::abs(b.arm_q_rad[i] - a.arm_q_rad[i]);
+  const double dx = std::abs(b.base_x_m - a.base_x_m);
+  std::array<double, kMotionGroups> bounds{};
+  for (int k = 0; k <= 7; ++k) {
+    // travel[i]: what joint i contributes to a level-k point's travel; from the wrist inwards,
+    // so the growth term (joints between i and k) is known.
+    std::array<double, 7> travel{};
+    double growth = 0;
+    for (int i = k - 1; i >= 0; --i) {
+      const double rho = std::min(joint_reach_m_[i],
+                                  std::min(pa.axis_reach_m[k][i], pb.axis_reach_m[k][i]) + growth);
+      travel[i] = dq[i] * rho;
+      growth += dq[i] * joint_reach_m_[i];
+    }
+    // Group (k, m) for a level m >= 0: joints m..k-1 (0-based); for the world, all of them and
+    // the base.
+    double sum = 0;
+    for (int m = k - 1; m >= 0; --m) {
+      sum += travel[m];
+      bounds[groupIndex(k, m)] = sum;
+    }
+    bounds[groupIndex(k, -1)] = sum + dx;
+  }
+
+  // The chord bound for the world groups: the longest chord per level, then A per level.
+  std::array<double, 8> chord{};
+  if (pa.geom_pose.size() != pb.geom_pose.size() || pa.held != pb.held) return bounds;
+  for (size_t j = 0; j < pa.geom_pose.size(); ++j) {
+    const bool is_held = j >= robot_geoms_.size();
+    const int g = is_held ? object_geom_[pa.held] : robot_geoms_[j];
+    const int level = is_held ? 7 : geom_level_[g];
+    const auto& x0 = pa.geom_pose[j];
+    const auto& x1 = pb.geom_pose[j];
+    const double dc =
+        std::sqrt((x1[0] - x0[0]) * (x1[0] - x0[0]) + (x1[1] - x0[1]) * (x1[1] - x0[1]) +
+                  (x1[2] - x0[2]) * (x1[2] - x0[2]));
+    // |R1 - R0| (spectral norm) = 2 sin(theta / 2) = sqrt(3 - trace(R0^T R1)).
+    double trace = 0;
+    for (int e = 0; e < 9; ++e) trace += x0[3 + e] * x1[3 + e];
+    const double spin = std::sqrt(std::max(0.0, 3.0 - trace));
+    chord[level] = std::max(chord[level], dc + spin * model_->geom_rbound[g]);
+  }
+  for (int k = 1; k <= 7; ++k) {
+    double accel = 0, lower = 0;  // lower: sum_{j<i} |dq_j|
+    for (int i = 0; i < k; ++i) {
+      double upper = 0;  // sum_{i<=j<k} |dq_j| R_j
+      for (int j = i; j < k; ++j) upper += dq[j] * joint_reach_m_[j];
+      accel += dq[i] * (2 * joint_reach_m_[i] * lower + upper);
+      lower += dq[i];
+    }
+    const int gi = groupIndex(k, -1);
+    bounds[gi] = std::min(bounds[gi], chord[k] + accel / 4);
+  }
+  return bounds;
 }
 
 bool World::inCollision(mjData* d, double tolerance_m, std::string* first_pair) const {

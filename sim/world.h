@@ -83,6 +83,12 @@ class World {
   // when it is below the margin.
   double clearance(mjData* d, double margin_m, double tolerance_m,
                    std::string* closest_pair = nullptr) const;
+  // The same with the exact distance only for pairs within exact_within_m (<= margin_m); pairs
+  // farther apart count with a lower bound from their bounding volumes (spheres, sphere against
+  // box), which never runs the narrow phase. Still a lower bound on the true clearance (capped
+  // at margin_m), and exact below exact_within_m.
+  double clearance(mjData* d, double margin_m, double exact_within_m, double tolerance_m,
+                   std::string* closest_pair = nullptr) const;
 
   // An upper bound on how far any point of the robot, or of a held object, moves relative to any
   // other body (shelf, objects, another robot link) along the straight line from a to b in
@@ -90,6 +96,46 @@ class World {
   // distal to joint i from its axis (from the model's body offsets and geom bounding spheres).
   double motionBound(const RobotConfig& a, const RobotConfig& b) const;
   const std::array<double, 7>& jointReachM() const { return joint_reach_m_; }
+
+  // Certifying a motion pair group by pair group (see ArmPlanner). A robot geom's level is the
+  // number of arm joints between it and the base (0: chassis, link0; 7: link7, the hand, the
+  // fingers and a held object). Group (k, m) holds the pairs of a level-k geom with a level-m
+  // one, m < k, or with the world (m = -1: shelf, objects on the board); only joints m+1..k (and
+  // the base when m = -1) move the two relative to each other. Pairs within one level never
+  // move relative to each other during a motion and belong to no group.
+  static constexpr int kMotionGroups = 36;
+  static constexpr int groupIndex(int k, int m) { return k * (k + 1) / 2 + m + 1; }
+  struct MotionProbe {
+    double clearance_m = 0;  // the smallest over all pairs, as clearance() returns it
+    std::array<double, kMotionGroups> group_clearance_m{};  // the same per group
+    // [k][i], i < k: the largest distance from joint i's axis of a level-k point (geom bounding
+    // spheres, a held object's included).
+    std::array<std::array<double, 7>, 8> axis_reach_m{};
+    // World pose of every robot geom (World's robot geom order), then of the held object:
+    // position, then the row-major rotation.
+    std::vector<std::array<double, 12>> geom_pose;
+    int held = -1;
+  };
+  // Poses, then clearance(d, cap_m, exact_within_m, tolerance_m) per group, and the axis reach.
+  MotionProbe probeMotion(mjData* d, double cap_m, double exact_within_m, double tolerance_m,
+                          std::string* closest_pair = nullptr) const;
+  // For every group, what the clearances at the ends of the straight line a..b must add up to
+  // (with twice the collision tolerance) so that no pair of the group penetrates anywhere on it:
+  // the smaller of two bounds.
+  //  * Joint-wise: a bound on how far the group's members move relative to each other, |dx|
+  //    (world groups only) + the sum over the joints i between the two levels of |dq_i| rho_i,
+  //    where rho_i bounds the distance of the level-k points from axis i anywhere on the line:
+  //    that distance changes only through the joints j between i and k, by at most
+  //    sum |dq_j| R_j, so rho_i = min(R_i, min(reach_a, reach_b) + sum_{i<j<k} |dq_j| R_j).
+  //  * Chord (world groups): a point's path stays within E of the chord between its ends, so
+  //    its clearance at t is at least c_a - t D - E and c_b - (1 - t) D - E, with D the longest
+  //    chord of a level-k point (from the geom poses at the ends) and E = A / 8 for A a bound on
+  //    the point's acceleration along the line: A = sum_i |dq_i| (2 R_i sum_{j<i} |dq_j| +
+  //    sum_{j>=i} |dq_j| R_j) (from p' = sum_i dq_i w_i x (p - o_i)). Hence D + A / 4. Far
+  //    tighter for the hand on a short Cartesian step, where the joints' motions cancel.
+  std::array<double, kMotionGroups> certificateBounds(const RobotConfig& a, const MotionProbe& pa,
+                                                      const RobotConfig& b,
+                                                      const MotionProbe& pb) const;
 
   // The pairs a collision pass checks with nothing held.
   size_t candidatePairs() const;
@@ -103,7 +149,14 @@ class World {
   // A pair to check: geoms g1, g2, lower geom type first.
   struct Pair {
     int g1, g2;
+    int group;       // motion group (groupIndex), kMotionGroups for a pair within one level
+    int object;      // the object in the pair, or -1
+    int held_group;  // the group while `object` is held
   };
+  // The pass behind clearance() and probeMotion(): with `groups`, the smallest distance per
+  // group (plus one slot for the pairs within a level), else one for all.
+  double scanPairs(mjData* d, double cap_m, double exact_within_m, double tolerance_m,
+                   double* groups, std::string* closest_pair) const;
   // Calls visit(pair) for every pair that matters in d's state, until it returns false: the
   // robot against itself, the shelf and the objects; each object against the gripper unless it
   // is the held one; the held object against the shelf and the other objects.
@@ -126,6 +179,9 @@ class World {
   std::vector<std::vector<Pair>> gripper_pairs_;  // [object]: unless that object is held
   std::vector<std::vector<Pair>> held_pairs_;     // [object]: only while it is held
   std::array<double, 7> joint_reach_m_{};
+  std::array<int, 7> arm_joint_{};               // joint ids
+  std::vector<int> geom_level_;                  // per geom: its level (robot geoms), else -1
+  std::array<std::vector<int>, 8> level_geoms_;  // robot geoms per level
   std::string pairName(int g1, int g2) const;
 };
 

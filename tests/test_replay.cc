@@ -161,7 +161,7 @@ TEST(IndependentReplay, AcceptedMotionsPenetrateNothingDeeperThanOneMillimetre) 
   for (int n : {5, 10, 15}) {
     auto world = std::make_shared<const World>(scene, n);
     for (const char* agent_name : {"random", "vfh_plus"}) {
-      const int count = std::string(agent_name) == "random" ? 22 : 6;
+      const int count = std::string(agent_name) == "random" ? 24 : 6;
       for (int e = 0; e < count; ++e) {
         const uint64_t seed = 7000 + 100 * n + e;
         const Instance inst = generateInstance(scene, n, seed);
