@@ -62,6 +62,8 @@ add_library(ortamp_sim STATIC
   sim/grasp_seed_table.cc
   sim/arm_planner.cc
   sim/feasibility.cc
+  sim/relocation_search.cc
+  sim/instance_certificate.cc
   sim/env.cc
   sim/scene_calibration.cc
 )

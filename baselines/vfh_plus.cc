@@ -44,8 +44,8 @@
 #include <random>
 
 #include "agents/agent.h"
-#include "agents/observation_view.h"
 #include "baselines/vfh_histogram.h"
+#include "sim/observation_view.h"
 #include "sim/random.h"
 
 namespace ortamp {

@@ -106,7 +106,7 @@ class Env {
   void setRecordMotions(bool on) { record_motions_ = on; }
 
   // The metric meaning of an action's continuous values (agents invert it with
-  // agents/observation_view.h, from the ranges in the observation).
+  // sim/observation_view.h, from the ranges in the observation).
   double baseCommand(double u) const;
   ObjectXY placeCommand(double ux, double uy) const;
 
@@ -135,6 +135,7 @@ class Env {
     bool spotIsFree(const std::vector<ObjectXY>& objects, int id,
                     const ObjectXY& spot) const override;
     int queries() const override { return queries_; }
+    const SceneConfig& scene() const override { return checker_.world().scene(); }
     void resetCount() { queries_ = 0; }
 
    private:

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sim/instance.h"
+#include "sim/scene_config.h"
 
 namespace ortamp {
 
@@ -28,6 +29,8 @@ class FeasibilityQuery {
                           const ObjectXY& spot) const = 0;
   // How many canGrasp, canPlace and canRelocate calls this episode (spotIsFree is free).
   virtual int queries() const = 0;
+  // The scene the checks run in (geometry, rail, action ranges).
+  virtual const SceneConfig& scene() const = 0;
 };
 
 }  // namespace ortamp

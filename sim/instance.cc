@@ -71,8 +71,11 @@ Instance generateInstance(const SceneConfig& scene, int num_objects, uint64_t se
                           const GeneratorOptions& options) {
   if (num_objects < 1)
     throw UserError("number of objects must be at least 1, got " + std::to_string(num_objects));
-  const double r = scene.object.radius_m, gap = scene.object.clearance_m;
-  const double x0 = scene.workspaceXMin() + r + gap, x1 = scene.workspaceXMax() - r - gap;
+  // The generation gap between objects and to the side walls; the clearance to the front edge
+  // and the back wall.
+  const double r = scene.object.radius_m, gap = scene.object.generation_gap_m;
+  const double edge = scene.object.clearance_m;
+  const double x0 = scene.workspaceXMin() + r + edge, x1 = scene.workspaceXMax() - r - edge;
   const double y0 = scene.workspaceYMin() + r + gap, y1 = scene.workspaceYMax() - r - gap;
   // Random sequential placement jams well below the densest packing; refuse early rather than
   // spin through every attempt (about 0.55 of the area is the practical limit of RSA).
@@ -158,11 +161,57 @@ namespace {
 json instanceJson(const Instance& inst) {
   json objects = json::array();
   for (const ObjectXY& p : inst.objects) objects.push_back({{"x", p.x_m}, {"y", p.y_m}});
-  return {{"format", "ortamp-instance/1"},
-          {"num_objects", inst.numObjects()},
-          {"seed", inst.seed},
-          {"attempts", inst.attempts},
-          {"objects", objects}};
+  json j = {{"format", "ortamp-instance/1"},
+            {"num_objects", inst.numObjects()},
+            {"seed", inst.seed},
+            {"attempts", inst.attempts},
+            {"objects", objects}};
+  const Certificate& c = inst.certificate;
+  if (!c.status.empty()) {
+    json actions = json::array();
+    for (const auto& a : c.actions) actions.push_back(a);
+    j["certificate"] = {{"status", c.status},
+                        {"episode_seed", c.episode_seed},
+                        {"actions", actions},
+                        {"note", c.note}};
+  }
+  return j;
+}
+
+Certificate certificateFromJson(const json& j, int num_objects, const std::string& where) {
+  if (!j.is_object()) throw UserError(where + ": 'certificate' must be an object");
+  Certificate c;
+  if (!j.contains("status") || !j.at("status").is_string())
+    throw UserError(where + ": the certificate needs a 'status'");
+  c.status = j.at("status").get<std::string>();
+  if (c.status != "certified" && c.status != "unknown")
+    throw UserError(where + ": certificate status '" + c.status +
+                    "' is not 'certified' or 'unknown'");
+  if (j.contains("episode_seed")) {
+    if (!j.at("episode_seed").is_number_unsigned())
+      throw UserError(where + ": certificate 'episode_seed' must be an integer from 0 to 2^64 - 1");
+    c.episode_seed = j.at("episode_seed").get<uint64_t>();
+  }
+  if (j.contains("note") && j.at("note").is_string()) c.note = j.at("note").get<std::string>();
+  if (j.contains("actions")) {
+    if (!j.at("actions").is_array())
+      throw UserError(where + ": certificate 'actions' must be a list");
+    for (const json& a : j.at("actions")) {
+      if (!a.is_array() || a.size() != 5)
+        throw UserError(where + ": a certificate action must be [object, base, base, x, y]");
+      std::array<double, 5> v{};
+      for (size_t k = 0; k < 5; ++k) {
+        if (!a[k].is_number()) throw UserError(where + ": a certificate action holds a non-number");
+        v[k] = a[k].get<double>();
+      }
+      if (v[0] < 0 || v[0] >= num_objects || v[0] != std::floor(v[0]))
+        throw UserError(where + ": a certificate action names object " + a[0].dump());
+      c.actions.push_back(v);
+    }
+  }
+  if (c.certified() && c.actions.empty())
+    throw UserError(where + ": a certified instance needs its actions");
+  return c;
 }
 
 // A file's "format", when it gives one, must be the one this reader knows.
@@ -199,6 +248,8 @@ Instance instanceFromJson(const SceneConfig& scene, const json& j, const std::st
                     std::to_string(j.at("num_objects").get<int>()) + " but there are " +
                     std::to_string(inst.numObjects()) + " objects");
   validateInstance(scene, inst, where);
+  if (j.contains("certificate"))
+    inst.certificate = certificateFromJson(j.at("certificate"), inst.numObjects(), where);
   return inst;
 }
 

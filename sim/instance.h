@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,10 +28,23 @@ struct ObjectXY {
   }
 };
 
+// What the certificate search found for an instance (sim/instance_certificate.h): a plan
+// replayed through the Env that grasps the target ("certified": the actions and the episode
+// seed that replay it, `ortamp play --certificate`), or "unknown" with what the search tried.
+struct Certificate {
+  std::string status;  // "certified", "unknown"; empty: none computed
+  uint64_t episode_seed = 0;
+  // Each action's values: object number, a_c1 (grasp base, place base), a_c2 (x, y).
+  std::vector<std::array<double, 5>> actions;
+  std::string note;
+  bool certified() const { return status == "certified"; }
+};
+
 struct Instance {
   std::vector<ObjectXY> objects;  // world frame, on the board; [0] is the target
   uint64_t seed = 0;              // the seed it was generated from (0 when hand-made)
   int attempts = 0;               // rejection-sampling attempts the generator needed
+  Certificate certificate;
   int numObjects() const { return static_cast<int>(objects.size()); }
 };
 

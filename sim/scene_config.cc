@@ -151,6 +151,7 @@ void checkRanges(const json& root, const std::string& path) {
   range("object", "radius_m", 0.005, 0.2, "m");
   range("object", "height_m", 0.01, 1, "m");
   range("object", "clearance_m", 0, 0.2, "m");
+  range("object", "generation_gap_m", 0, 0.2, "m");
   range("object", "grasp_height_m", 0, 1, "m", true);
   range("object", "lift_m", 0, 0.05, "m", true);
   range("object", "target_rgba", 0, 1, "(colour)");
@@ -271,12 +272,15 @@ SceneConfig loadSceneConfig(const std::string& path) {
   c.object.radius_m = obj.positive("radius_m");
   c.object.height_m = obj.positive("height_m");
   c.object.clearance_m = obj.number("clearance_m");
+  c.object.generation_gap_m = obj.number("generation_gap_m");
   c.object.grasp_height_m = obj.positive("grasp_height_m");
   c.object.lift_m = obj.positive("lift_m");
   c.object.target_rgba = obj.array<4, float>("target_rgba");
   c.object.obstacle_rgba = obj.array<4, float>("obstacle_rgba");
   obj.finish();
   if (c.object.clearance_m < 0) throw UserError(obj.context() + ": clearance_m must be >= 0");
+  if (c.object.generation_gap_m < c.object.clearance_m)
+    throw UserError(obj.context() + ": generation_gap_m must be >= clearance_m");
   if (c.object.lift_m > 0.05) throw UserError(obj.context() + ": lift_m must be <= 0.05 m");
   if (2 * c.object.radius_m > c.gripper.pregrasp_opening_m)
     throw UserError(path +

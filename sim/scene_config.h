@@ -74,7 +74,11 @@ struct ShelfConfig {
 struct ObjectConfig {
   double radius_m = 0;
   double height_m = 0;
-  double clearance_m = 0;     // minimum free gap between two objects, and object to wall
+  double clearance_m = 0;  // minimum free gap of a placement: to other objects and walls
+  // Instances are drawn with at least this gap between objects and to the side walls: room
+  // for a finger (the Robotiq 2F-85's knuckles need about 21 mm beside a neighbour and 21 mm to
+  // a wall, see scenes/README.md); placements need only clearance_m.
+  double generation_gap_m = 0;
   double grasp_height_m = 0;  // above the board, where the pads close
   double lift_m = 0;          // raised this much after the grasp (lowered before the release)
   std::array<float, 4> target_rgba{};

@@ -5,6 +5,7 @@
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
 #include "sim/errors.h"
+#include "sim/instance_certificate.h"
 #include "sim/json_io.h"
 #include "sim/renderer.h"
 #include "sim/scene_builder.h"
@@ -18,6 +19,7 @@ Runner addInstancesCommand(CLI::App& app) {
     uint64_t seed = 2023;
     std::string out;
     bool allow_graspable = false;
+    int max_queries = 3000;
     SceneOption scene;
   };
   auto o = std::make_shared<Opts>();
@@ -25,17 +27,19 @@ Runner addInstancesCommand(CLI::App& app) {
   app.add_option("--count", o->count, "instances per N (default 50)")->check(atLeast(1));
   app.add_option("--seed", o->seed, "seed of the sets (default 2023)")->check(seedValue());
   app.add_option("--out", o->out, "output folder (one nNN.json per N)")->required();
+  app.add_option("--queries", o->max_queries,
+                 "certificate search: feasibility queries per step (default 3000)")
+      ->check(atLeast(1));
   app.add_flag("--allow-graspable", o->allow_graspable,
-               "also keep instances whose target is graspable at the start");
+               "geometric draws only: no screening by the real checks, no certificates, the "
+               "target may be graspable at the start");
   o->scene.addOption(app);
   return [o] {
     const SceneConfig scene = o->scene.load();
-    GeneratorOptions gen;
-    gen.require_target_blocked = !o->allow_graspable;
     const std::vector<int> counts = parseIntList(o->objects, "--objects");
     const std::string seed = std::to_string(o->seed);
     for (int n : counts)
-      if (n < 2 && gen.require_target_blocked)
+      if (n < 2 && !o->allow_graspable)
         throw UserError("--objects " + std::to_string(n) +
                         ": with one object nothing can block the target, and by default every "
                         "instance's target is blocked (--seed " +
@@ -45,22 +49,35 @@ Runner addInstancesCommand(CLI::App& app) {
     makeDirectories(o->out);
     for (int n : counts) {
       InstanceSet set;
+      const std::string path = o->out + "/" + instanceSetFileName(n);
       try {
-        set = generateInstanceSet(scene, n, o->count, o->seed, gen);
+        if (o->allow_graspable) {
+          GeneratorOptions gen;
+          gen.require_target_blocked = false;
+          set = generateInstanceSet(scene, n, o->count, o->seed, gen);
+        } else {
+          CertifyOptions copt;
+          copt.search.max_queries = o->max_queries;
+          CertifiedSetStats st;
+          set = generateCertifiedSet(
+              scene, n, o->count, o->seed, copt, &st, [&](int i, const Instance& inst) {
+                std::fprintf(stderr, "\r[N = %d] %d/%d instances, %d certified  ", n, i + 1,
+                             o->count, st.certified);
+                (void)inst;
+              });
+          std::fprintf(stderr,
+                       "\n[N = %d] %d candidates drawn: %d graspable at the start, %d provably "
+                       "unsolvable (rejected); kept %d: %d certified, %d unknown\n",
+                       n, st.drawn, st.graspable_at_start, st.unsolvable, o->count, st.certified,
+                       st.unknown);
+        }
       } catch (const UserError& e) {
         throw UserError(std::string(e.what()) + " (--objects " + std::to_string(n) + " --seed " +
-                        seed +
-                        (gen.require_target_blocked &&
-                                 std::string(e.what()).find("attempts") != std::string::npos
-                             ? "; --allow-graspable also keeps instances whose target is graspable)"
-                             : ")"));
+                        seed + ")");
       }
-      const std::string path = o->out + "/" + instanceSetFileName(n);
       writeInstanceSetFile(set, path);
-      long attempts = 0;
-      for (const Instance& i : set.instances) attempts += i.attempts;
-      std::fprintf(stderr, "wrote %s: %d instances, N = %d, seed %llu (%ld sampling attempts)\n",
-                   path.c_str(), o->count, n, static_cast<unsigned long long>(o->seed), attempts);
+      std::fprintf(stderr, "wrote %s: %d instances, N = %d, seed %llu\n", path.c_str(), o->count, n,
+                   static_cast<unsigned long long>(o->seed));
     }
     return 0;
   };

@@ -1,5 +1,5 @@
-// Helpers for agents that reason in metres: the objects by instance id, and the way back from a
-// metric choice to the action's [-1, 1] values.
+// Helpers for whoever reasons in metres (agents, the certificate search): the objects by instance
+// id, and the way back from a metric choice to the action's [-1, 1] values.
 #pragma once
 
 #include <algorithm>
@@ -35,6 +35,14 @@ inline Action relocationAction(const Observation& o, int id, const ObjectXY& spo
   a.base = {baseUnit(o, base_x_m), baseUnit(o, base_x_m)};
   a.place = {toUnit(spot.x_m, o.place_x_min_m, o.place_x_max_m),
              toUnit(spot.y_m, o.place_y_min_m, o.place_y_max_m)};
+  return a;
+}
+
+// The same with separate base positions for the grasp (a_c1[0]) and the placement (a_c1[1]).
+inline Action relocationAction(const Observation& o, int id, const ObjectXY& spot,
+                               double grasp_base_x_m, double place_base_x_m) {
+  Action a = relocationAction(o, id, spot, grasp_base_x_m);
+  a.base[1] = baseUnit(o, place_base_x_m);
   return a;
 }
 

@@ -1,0 +1,107 @@
+#include "sim/instance_certificate.h"
+
+#include "sim/errors.h"
+#include "sim/observation_view.h"
+#include "sim/random.h"
+
+namespace ortamp {
+
+Screening screenInstance(Env& env, const Instance& instance, const CertifyOptions& options) {
+  const Observation o = env.reset(instance, certificateEpisodeSeed(instance));
+  RelocationSearchOptions screen = options.search;
+  screen.base_step_m = options.screen_base_step_m;
+  screen.max_queries = 1 << 30;  // a proof must not stop for a budget
+  RelocationSearch search(env.world().scene(), screen);
+  if (search.graspBase(*o.query, instance.objects, 0)) return Screening::kGraspableAtStart;
+  if (search.provablyUnsolvable(*o.query, instance.objects)) return Screening::kUnsolvable;
+  return Screening::kAccepted;
+}
+
+uint64_t certificateEpisodeSeed(const Instance& instance) {
+  return splitmix64(instance.seed ^ 0xce27f1ca7eULL);
+}
+
+Certificate certifyInstance(Env& env, const Instance& instance, const CertifyOptions& options) {
+  Certificate c;
+  c.episode_seed = certificateEpisodeSeed(instance);
+  Observation o = env.reset(instance, c.episode_seed);
+  RelocationSearch search(env.world().scene(), options.search);
+  int failed_steps = 0;
+  while (!env.done()) {
+    const RelocationPlan plan =
+        search.solve(*o.query, objectsById(o), o.max_actions - o.actions_taken - 1);
+    if (plan.status != SearchStatus::kFound) {
+      c.status = "unknown";
+      c.note = plan.note;
+      c.actions.clear();
+      return c;
+    }
+    const RelocationStep& s = plan.steps.front();
+    const Action a =
+        s.object == 0 ? graspTargetAction(o, s.grasp_base_x_m)
+                      : relocationAction(o, s.object, s.spot, s.grasp_base_x_m, s.place_base_x_m);
+    const StepResult r = env.step(a);
+    c.actions.push_back(
+        {static_cast<double>(a.object), a.base[0], a.base[1], a.place[0], a.place[1]});
+    failed_steps += r.info.failure != Failure::kNone;
+    if (r.terminated) {
+      c.status = "certified";
+      c.note = std::to_string(c.actions.size() - 1) + " relocations, " +
+               std::to_string(failed_steps) + " failed steps";
+      return c;
+    }
+    o = r.observation;
+  }
+  c.status = "unknown";
+  c.note = "the plans' steps failed until the action limit";
+  c.actions.clear();
+  return c;
+}
+
+InstanceSet generateCertifiedSet(const SceneConfig& scene, int num_objects, int count,
+                                 uint64_t set_seed, const CertifyOptions& options,
+                                 CertifiedSetStats* stats,
+                                 const std::function<void(int, const Instance&)>& progress) {
+  if (count < 1) throw UserError("instance count must be at least 1, got " + std::to_string(count));
+  if (num_objects < 2)
+    throw UserError("a certified set needs at least 2 objects (something must block the target)");
+  CertifiedSetStats local;
+  CertifiedSetStats& st = stats ? *stats : local;
+  Env env(std::make_shared<const World>(scene, num_objects));
+  GeneratorOptions gen;
+  gen.require_target_blocked = false;  // decided by the real checks below
+  InstanceSet set;
+  set.num_objects = num_objects;
+  set.seed = set_seed;
+  for (int i = 0; i < count; ++i) {
+    uint64_t seed = instanceSeed(set_seed, num_objects, i);
+    bool accepted = false;
+    for (int k = 0; k < options.max_candidates && !accepted; ++k, seed = splitmix64(seed)) {
+      Instance inst = generateInstance(scene, num_objects, seed, gen);
+      ++st.drawn;
+      const Screening s = screenInstance(env, inst, options);
+      if (s == Screening::kGraspableAtStart) {
+        ++st.graspable_at_start;
+        continue;
+      }
+      if (s == Screening::kUnsolvable) {
+        ++st.unsolvable;
+        continue;
+      }
+      inst.attempts = k + 1;
+      inst.certificate = certifyInstance(env, inst, options);
+      ++(inst.certificate.certified() ? st.certified : st.unknown);
+      set.instances.push_back(inst);
+      accepted = true;
+      if (progress) progress(i, set.instances.back());
+    }
+    if (!accepted)
+      throw UserError("no acceptable instance with " + std::to_string(num_objects) +
+                      " objects for index " + std::to_string(i) + " within " +
+                      std::to_string(options.max_candidates) + " draws (seed " +
+                      std::to_string(set_seed) + ")");
+  }
+  return set;
+}
+
+}  // namespace ortamp

@@ -1,0 +1,53 @@
+// The kept instance sets: drawn with the generation gap, screened by the environment's own checks
+// and certified by a plan replayed through the Env.
+//
+// Screening (each candidate): the target must not be graspable at the start (the real grasp
+// check, every approach yaw, the base swept along the rail in base_step_m steps), and the
+// relaxed test (RelocationSearch::provablyUnsolvable) must not prove it unsolvable; a rejected
+// candidate is replaced by the next draw. Certification: the search is run as an episode in the
+// Env (search, play the plan's first step, search again from what happened) with a fixed episode
+// seed; when the target is grasped the actions are the certificate, which `ortamp play
+// --certificate` replays exactly. Otherwise the instance is "unknown", with what was tried.
+//
+// Thread rules: the functions build their own Env; call them from any thread.
+#pragma once
+
+#include <functional>
+#include <memory>
+
+#include "sim/env.h"
+#include "sim/instance.h"
+#include "sim/relocation_search.h"
+
+namespace ortamp {
+
+struct CertifyOptions {
+  RelocationSearchOptions search;    // the certificate search (its max_queries: per step)
+  double screen_base_step_m = 0.02;  // the sweep that decides "graspable at the start"
+  int max_candidates = 500;          // draws per instance before giving up
+};
+
+enum class Screening { kAccepted, kGraspableAtStart, kUnsolvable };
+
+Screening screenInstance(Env& env, const Instance& instance, const CertifyOptions& options);
+
+// The episode seed a certificate is made and replayed with.
+uint64_t certificateEpisodeSeed(const Instance& instance);
+
+Certificate certifyInstance(Env& env, const Instance& instance, const CertifyOptions& options);
+
+struct CertifiedSetStats {
+  int drawn = 0;               // candidates drawn
+  int graspable_at_start = 0;  // rejected: the target was graspable at once
+  int unsolvable = 0;          // rejected: the relaxed test proved them unsolvable
+  int certified = 0;
+  int unknown = 0;
+};
+
+// `count` screened and certified instances for N objects; progress(i, instance) after each.
+InstanceSet generateCertifiedSet(const SceneConfig& scene, int num_objects, int count,
+                                 uint64_t set_seed, const CertifyOptions& options,
+                                 CertifiedSetStats* stats,
+                                 const std::function<void(int, const Instance&)>& progress = {});
+
+}  // namespace ortamp
