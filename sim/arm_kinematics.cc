@@ -79,33 +79,45 @@ ArmKinematics::ArmKinematics(const RobotChain& chain) {
 ArmKinematics::ArmKinematics(const ArmConfig& arm, const GripperConfig& gripper)
     : ArmKinematics(robotChainFromDh(arm, gripper, BaseConfig{})) {}
 
-Eigen::Isometry3d ArmKinematics::linkPose(double base_x_m, const Joints& q, int i) const {
+Eigen::Isometry3d ArmKinematics::baseMotion(const BasePose& base) const {
+  Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
+  for (int k = 0; k < 3; ++k) M.translation()[k] = base_axis_[k] * base.x_m;
+  return M;
+}
+
+Eigen::Isometry3d ArmKinematics::mountInWorld(const BasePose& base) const {
+  const Eigen::Isometry3d M = baseMotion(base);
+  const Eigen::Vector3d offset(link0_offset_[0], link0_offset_[1], link0_offset_[2]);
+  return toIsometry(M.linear() * offset + M.translation(), M.linear() * link0_rotation_);
+}
+
+Eigen::Isometry3d ArmKinematics::linkPose(const RobotConfig& c, int i) const {
   Eigen::Vector3d p;
   Eigen::Matrix3d R;
-  linkFrameT(base_x_m, q.data(), std::clamp(i, 0, kNumJoints), p, R);
+  linkFrameT(c.base(), c.arm_q_rad.data(), std::clamp(i, 0, kNumJoints), p, R);
   return toIsometry(p, R);
 }
 
-Eigen::Isometry3d ArmKinematics::flangePose(double base_x_m, const Joints& q) const {
+Eigen::Isometry3d ArmKinematics::flangePose(const RobotConfig& c) const {
   Eigen::Vector3d p;
   Eigen::Matrix3d R;
-  linkFrameT(base_x_m, q.data(), kNumJoints, p, R);
+  linkFrameT(c.base(), c.arm_q_rad.data(), kNumJoints, p, R);
   applyStep(flange_step_, p, R);
   return toIsometry(p, R);
 }
 
-Eigen::Isometry3d ArmKinematics::handPose(double base_x_m, const Joints& q) const {
+Eigen::Isometry3d ArmKinematics::handPose(const RobotConfig& c) const {
   Eigen::Vector3d p;
   Eigen::Matrix3d R;
-  tcpFrameT(base_x_m, q.data(), p, R);
+  tcpFrameT(c.base(), c.arm_q_rad.data(), p, R);
   applyStep(tcp_to_hand_step_, p, R);
   return toIsometry(p, R);
 }
 
-Eigen::Isometry3d ArmKinematics::tcpPose(double base_x_m, const Joints& q) const {
+Eigen::Isometry3d ArmKinematics::tcpPose(const RobotConfig& c) const {
   Eigen::Vector3d p;
   Eigen::Matrix3d R;
-  tcpFrameT(base_x_m, q.data(), p, R);
+  tcpFrameT(c.base(), c.arm_q_rad.data(), p, R);
   return toIsometry(p, R);
 }
 

@@ -2,7 +2,9 @@
 // (sim/robot_chain.h: parsed from the URDF, or made from the modified DH parameters).
 //
 // Frames: the base slides along its rail (joint base_x; world x for the project's robot) and
-// carries panda_link0; link i (1..7) follows from link i-1 by the joint's fixed origin (R_i, t_i)
+// carries panda_link0 (the arm mount); baseMotion() is the one place where a base pose becomes a
+// transform, everything else (mountInWorld, the chain, the IK's reach bound, the grasp seed table)
+// derives from it; link i (1..7) follows from link i-1 by the joint's fixed origin (R_i, t_i)
 // and Rz(q_i); the flange (panda_link8), the hand (panda_hand: Franka's convention, fingers open
 // along hand y, hand z is the approach) and the TCP (panda_hand_tcp) follow link 7 by fixed
 // joints. With the project's URDF, R_i = Rx(alpha_i) and t_i = (a_i, -d_i sin alpha_i,
@@ -26,6 +28,7 @@
 #include <Eigen/Geometry>
 
 #include "sim/robot_chain.h"
+#include "sim/robot_config.h"
 #include "sim/scene_config.h"
 
 namespace ortamp {
@@ -40,15 +43,29 @@ class ArmKinematics {
   // The chain of robotChainFromDh(arm, gripper, {}): the one the generated URDF parses to.
   ArmKinematics(const ArmConfig& arm, const GripperConfig& gripper);
 
+  // The rigid motion that carries everything on the base from the base at the rail's zero to
+  // `base`: today a translation by base.x_m along the rail axis (the identity rotation). The one
+  // place where a base pose becomes a transform; a base that also moves in y or turns in yaw
+  // changes this function (and BasePose), and the rest follows.
+  Eigen::Isometry3d baseMotion(const BasePose& base) const;
+  // World pose of panda_link0 (the arm mount) with the base at `base`: baseMotion(base) applied to
+  // the mount's pose with the base at the rail's zero.
+  Eigen::Isometry3d mountInWorld(const BasePose& base) const;
+
   // World pose of link frame i: 0 = panda_link0, 1..7 = panda_link1..panda_link7.
   // i outside [0, 7] is clamped.
-  Eigen::Isometry3d linkPose(double base_x_m, const Joints& q, int i) const;
+  Eigen::Isometry3d linkPose(const RobotConfig& c, int i) const;
   // World pose of the flange (panda_link8).
-  Eigen::Isometry3d flangePose(double base_x_m, const Joints& q) const;
+  Eigen::Isometry3d flangePose(const RobotConfig& c) const;
   // World pose of the hand (panda_hand).
-  Eigen::Isometry3d handPose(double base_x_m, const Joints& q) const;
+  Eigen::Isometry3d handPose(const RobotConfig& c) const;
   // World pose of the tool centre point (panda_hand_tcp).
-  Eigen::Isometry3d tcpPose(double base_x_m, const Joints& q) const;
+  Eigen::Isometry3d tcpPose(const RobotConfig& c) const;
+  // The same with the base as a bare slide: kept only for bench/cli/cmd_play.cc, which this
+  // change leaves alone; new code passes a RobotConfig.
+  Eigen::Isometry3d tcpPose(double base_x_m, const Joints& q) const {
+    return tcpPose(RobotConfig{base_x_m, q});
+  }
 
   // True when every joint lies in [q_min, q_max] (inclusive).
   bool withinLimits(const Joints& q) const;
@@ -56,14 +73,15 @@ class ArmKinematics {
   const Joints& qMin() const { return q_min_; }
   const Joints& qMax() const { return q_max_; }
 
-  // The generic chain: world position p and rotation R of link frame i (0..7) for joint values
-  // q[0..6] of scalar type T (only q[0..i-1] are read).
+  // The generic chain: world position p and rotation R of link frame i (0..7) for the base at
+  // `base` and joint values q[0..6] of scalar type T (only q[0..i-1] are read).
   template <typename T>
-  void linkFrameT(double base_x_m, const T* q, int i, Eigen::Matrix<T, 3, 1>& p,
+  void linkFrameT(const BasePose& base, const T* q, int i, Eigen::Matrix<T, 3, 1>& p,
                   Eigen::Matrix<T, 3, 3>& R) const {
+    const Eigen::Isometry3d mount = mountInWorld(base);
     for (int k = 0; k < 3; ++k) {
-      p[k] = T(link0_offset_[k] + base_axis_[k] * base_x_m);
-      for (int m = 0; m < 3; ++m) R(k, m) = T(link0_rotation_(k, m));
+      p[k] = T(mount.translation()[k]);
+      for (int m = 0; m < 3; ++m) R(k, m) = T(mount.linear()(k, m));
     }
     Eigen::Matrix<T, 3, 3> A;
     for (int j = 0; j < i; ++j) {
@@ -83,11 +101,12 @@ class ArmKinematics {
     }
   }
 
-  // World position and rotation (columns = hand x, y, z) of the TCP for joint values q[0..6].
+  // World position and rotation (columns = hand x, y, z) of the TCP for the base at `base` and
+  // joint values q[0..6].
   template <typename T>
-  void tcpFrameT(double base_x_m, const T* q, Eigen::Matrix<T, 3, 1>& p,
+  void tcpFrameT(const BasePose& base, const T* q, Eigen::Matrix<T, 3, 1>& p,
                  Eigen::Matrix<T, 3, 3>& R) const {
-    linkFrameT(base_x_m, q, kNumJoints, p, R);
+    linkFrameT(base, q, kNumJoints, p, R);
     applyStep(tcp_step_, p, R);
   }
 
@@ -164,7 +183,7 @@ class ArmKinematics {
     R = A;
   }
 
-  // panda_link0 in the world at base_x: rotation, and position offset + axis * base_x.
+  // panda_link0 with the base at the rail's zero (rotation, position), and the rail's axis.
   Eigen::Matrix3d link0_rotation_ = Eigen::Matrix3d::Identity();
   std::array<double, 3> link0_offset_{};
   std::array<double, 3> base_axis_{};

@@ -65,8 +65,7 @@ ArmPlanner::ArmPlanner(const World& world, const ArmKinematics& kinematics)
 }
 
 double ArmPlanner::gripperTravel(const RobotConfig& a, const RobotConfig& b) const {
-  return gripperTravel(kin_.handPose(a.base_x_m, a.arm_q_rad),
-                       kin_.handPose(b.base_x_m, b.arm_q_rad));
+  return gripperTravel(kin_.handPose(a), kin_.handPose(b));
 }
 
 double ArmPlanner::gripperTravel(const Eigen::Isometry3d& hand_a,
@@ -137,7 +136,7 @@ void ArmPlanner::appendWaypoints(const RobotConfig& a, const Eigen::Isometry3d& 
                                  std::vector<RobotConfig>* out) const {
   if (depth < 12 && gripperTravel(hand_a, hand_b) > world_.scene().env.waypoint_spacing_m) {
     const RobotConfig mid = interpolate(a, b, 0.5);
-    const Eigen::Isometry3d hand_mid = kin_.handPose(mid.base_x_m, mid.arm_q_rad);
+    const Eigen::Isometry3d hand_mid = kin_.handPose(mid);
     appendWaypoints(a, hand_a, mid, hand_mid, depth + 1, out);
     appendWaypoints(mid, hand_mid, b, hand_b, depth + 1, out);
     return;
@@ -158,8 +157,8 @@ bool ArmPlanner::checkPath(mjData* d, const std::vector<RobotConfig>& points,
     if (next.m.clearance_m < -tol) return false;
     if (!certify(d, prev, next, 0, cause, checks)) return false;
     if (out)
-      appendWaypoints(points[k - 1], kin_.handPose(points[k - 1].base_x_m, points[k - 1].arm_q_rad),
-                      points[k], kin_.handPose(points[k].base_x_m, points[k].arm_q_rad), 0, out);
+      appendWaypoints(points[k - 1], kin_.handPose(points[k - 1]), points[k],
+                      kin_.handPose(points[k]), 0, out);
     prev = std::move(next);
   }
   return true;
@@ -183,7 +182,7 @@ ArmPath ArmPlanner::plan(mjData* d, const RobotConfig& from, const RobotConfig& 
     path.ok = true;
     return path;
   }
-  const double base_x_m = from.base_x_m;
+  const BasePose base = from.base();
 
   // RRT-Connect in the 7-D joint box.
   const EnvConfig& env = world_.scene().env;
@@ -201,7 +200,7 @@ ArmPath ArmPlanner::plan(mjData* d, const RobotConfig& from, const RobotConfig& 
   int checks = 0;
   si->setStateValidityChecker([&](const ob::State* s) {
     ++checks;
-    return isFree(d, {base_x_m, fromState(s)}, nullptr);
+    return isFree(d, RobotConfig::at(base, fromState(s)), nullptr);
   });
   // About 0.03 rad between checks on OMPL's edges; the result is re-checked soundly below.
   si->setStateValidityCheckingResolution(0.0025);
@@ -229,7 +228,7 @@ ArmPath ArmPlanner::plan(mjData* d, const RobotConfig& from, const RobotConfig& 
   }
   const auto& states = pdef->getSolutionPath()->as<og::PathGeometric>()->getStates();
   std::vector<RobotConfig> sparse;
-  for (const ob::State* s : states) sparse.push_back({base_x_m, fromState(s)});
+  for (const ob::State* s : states) sparse.push_back(RobotConfig::at(base, fromState(s)));
 
   // Greedy shortcut with OMPL's own (coarser) motion check: from each state jump to the farthest
   // one reachable in a straight line. Then every kept edge is checked densely once.

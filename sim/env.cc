@@ -66,21 +66,22 @@ Env::Env(std::shared_ptr<const World> world)
 // current board is accepted by the step too.
 bool Env::Query::canGrasp(const std::vector<ObjectXY>& objects, int id, double base_x_m) {
   ++queries_;
-  return checker_.grasp(objects, id, base_x_m, env_.stepSeed(2)).ok;
+  return checker_.grasp(objects, id, BasePose{base_x_m}, env_.stepSeed(2)).ok;
 }
 
 bool Env::Query::canPlace(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
                           double base_x_m) {
   ++queries_;
-  return checker_.place(objects, id, spot, base_x_m, env_.stepSeed(4)).ok;
+  return checker_.place(objects, id, spot, BasePose{base_x_m}, env_.stepSeed(4)).ok;
 }
 
 bool Env::Query::canRelocate(const std::vector<ObjectXY>& objects, int id, const ObjectXY& spot,
                              double base_x_m) {
   ++queries_;
   if (!checker_.spotIsFree(objects, id, spot, nullptr)) return false;
-  return checker_.grasp(objects, id, base_x_m, env_.stepSeed(2)).ok &&
-         checker_.place(objects, id, spot, base_x_m, env_.stepSeed(4)).ok;
+  const BasePose base{base_x_m};
+  return checker_.grasp(objects, id, base, env_.stepSeed(2)).ok &&
+         checker_.place(objects, id, spot, base, env_.stepSeed(4)).ok;
 }
 
 uint64_t Env::stepSeed(int sub) const { return ortamp::stepSeed(seed_, step_index_, sub); }
@@ -212,18 +213,19 @@ StepResult Env::step(const Action& a) {
     return v.ok;
   };
 
-  bool ok = absorb(checker_.baseMove(objects_, -1, base_x_, base_grasp), 0, Failure::kBaseForGrasp,
-                   "i") &&
-            absorb(checker_.grasp(objects_, id, base_grasp, stepSeed(2)), 1, Failure::kGrasp, "ii");
+  bool ok = absorb(checker_.baseMove(objects_, -1, BasePose{base_x_}, BasePose{base_grasp}), 0,
+                   Failure::kBaseForGrasp, "i") &&
+            absorb(checker_.grasp(objects_, id, BasePose{base_grasp}, stepSeed(2)), 1,
+                   Failure::kGrasp, "ii");
   ObjectXY spot{};
   double base_place = base_grasp;
   if (ok && !target) {
     base_place = baseCommand(a.base[1]);
     spot = placeCommand(a.place[0], a.place[1]);
-    ok = absorb(checker_.baseMove(objects_, id, base_grasp, base_place), 2, Failure::kBaseForPlace,
-                "iii") &&
-         absorb(checker_.place(objects_, id, spot, base_place, stepSeed(4)), 3, Failure::kPlace,
-                "iv");
+    ok = absorb(checker_.baseMove(objects_, id, BasePose{base_grasp}, BasePose{base_place}), 2,
+                Failure::kBaseForPlace, "iii") &&
+         absorb(checker_.place(objects_, id, spot, BasePose{base_place}, stepSeed(4)), 3,
+                Failure::kPlace, "iv");
   }
   // The motions of the sub-actions before a failure were checked, but the step changed nothing.
   if (!ok)

@@ -94,28 +94,42 @@ void FeasibilityChecker::setHand(int held) {
                            held >= 0 ? 2 * s.object.radius_m : s.gripper.pregrasp_opening_m);
 }
 
+bool FeasibilityChecker::checkPolyline(const std::vector<RobotConfig>& points,
+                                       std::vector<RobotConfig>* path, std::string* cause,
+                                       Verdict* v) {
+  *path = {points.front()};
+  return planner_.checkPath(data_.get(), points, path, cause, &v->collision_checks);
+}
+
+ArmPath FeasibilityChecker::planMotion(const RobotConfig& from, const RobotConfig& to,
+                                       uint64_t seed, Verdict* v) {
+  ArmPath path = planner_.plan(data_.get(), from, to, seed);
+  v->collision_checks += path.collision_checks;
+  return path;
+}
+
 Verdict FeasibilityChecker::baseMove(const std::vector<ObjectXY>& objects, int held,
-                                     double from_x_m, double to_x_m) {
+                                     const BasePose& from, const BasePose& to) {
   Verdict v;
   const SceneConfig& s = world_.scene();
-  if (to_x_m < s.base.x_min_m) {
-    v.cause = fmt("base x %.3f m is behind the rail end %.3f m", to_x_m, s.base.x_min_m);
+  if (to.x_m < s.base.x_min_m) {
+    v.cause = fmt("base x %.3f m is behind the rail end %.3f m", to.x_m, s.base.x_min_m);
     return v;
   }
-  if (to_x_m > s.base.x_max_m) {
-    v.cause = fmt("base x %.3f m would bring the chassis within %.3f m of the shelf", to_x_m,
+  if (to.x_m > s.base.x_max_m) {
+    v.cause = fmt("base x %.3f m would bring the chassis within %.3f m of the shelf", to.x_m,
                   s.base.shelf_gap_min_m);
     return v;
   }
   world_.setObjects(data_.get(), objects);
   setHand(held);
-  const RobotConfig from{from_x_m, s.arm.q_home_rad}, to{to_x_m, s.arm.q_home_rad};
   Segment seg;
   seg.phase = "base_move";
   seg.held = held;
-  seg.path = {from};
   std::string why;
-  if (!planner_.checkLine(data_.get(), from, to, &seg.path, &why, &v.collision_checks)) {
+  if (!checkPolyline(
+          {RobotConfig::at(from, s.arm.q_home_rad), RobotConfig::at(to, s.arm.q_home_rad)},
+          &seg.path, &why, &v)) {
     v.cause = "base move: " + why;
     return v;
   }
@@ -124,8 +138,9 @@ Verdict FeasibilityChecker::baseMove(const std::vector<ObjectXY>& objects, int h
   return v;
 }
 
-bool FeasibilityChecker::solveLine(const ObjectXY& at, double yaw, double base_x_m, double lift_m,
-                                   const Line* warm, Line* out, std::string* cause, Verdict* v) {
+bool FeasibilityChecker::solveLine(const ObjectXY& at, double yaw, const BasePose& base,
+                                   double lift_m, const Line* warm, Line* out, std::string* cause,
+                                   Verdict* v) {
   const SceneConfig& s = world_.scene();
   const EnvConfig& e = s.env;
   const Eigen::Vector3d u(std::cos(yaw), std::sin(yaw), 0.0);
@@ -142,10 +157,10 @@ bool FeasibilityChecker::solveLine(const ObjectXY& at, double yaw, double base_x
   ++v->ik_solves;
   IkResult r;
   if (warm) {
-    r = line_ik_.solve(target, base_x_m, warm->points[0].arm_q_rad);
+    r = line_ik_.solve(target, base, warm->points[0].arm_q_rad);
   } else {
     const size_t yaw_index = std::find(yaws_.begin(), yaws_.end(), yaw) - yaws_.begin();
-    r = ik_.solve(target, base_x_m, seeds_->seed(yaw_index, base_x_m, at.x_m, at.y_m));
+    r = ik_.solve(target, base, seeds_->seed(yaw_index, base, at.x_m, at.y_m));
   }
   if (!r.success) {
     *cause = std::string("no IK for the ") + what +
@@ -156,12 +171,12 @@ bool FeasibilityChecker::solveLine(const ObjectXY& at, double yaw, double base_x
     *cause = fmt("IK branch jump between the grasp and the lifted pose at yaw %.0f deg", deg(yaw));
     return false;
   }
-  out->points.push_back({base_x_m, r.q_rad});
+  out->points.push_back(RobotConfig::at(base, r.q_rad));
   for (int k = 1; k <= n; ++k) {
     target.tcp_world_m = grasp - (back * k / n) * u;
     ++v->ik_solves;
     const ArmQ& prev = out->points.back().arm_q_rad;
-    const IkResult rk = line_ik_.solve(target, base_x_m, warm ? warm->points[k].arm_q_rad : prev);
+    const IkResult rk = line_ik_.solve(target, base, warm ? warm->points[k].arm_q_rad : prev);
     if (!rk.success) {
       *cause = std::string("no IK on the ") + what +
                fmt(" approach line %.0f mm from the grasp at yaw %.0f deg", 1000 * back * k / n,
@@ -174,13 +189,13 @@ bool FeasibilityChecker::solveLine(const ObjectXY& at, double yaw, double base_x
           fmt("IK branch jump of %.2f rad on the approach line at yaw %.0f deg", jump, deg(yaw));
       return false;
     }
-    out->points.push_back({base_x_m, rk.q_rad});
+    out->points.push_back(RobotConfig::at(base, rk.q_rad));
   }
   return true;
 }
 
 Verdict FeasibilityChecker::handOver(const std::vector<ObjectXY>& objects, int object,
-                                     const ObjectXY& at, double base_x_m, uint64_t seed,
+                                     const ObjectXY& at, const BasePose& base, uint64_t seed,
                                      bool picking) {
   const SceneConfig& s = world_.scene();
   mjData* d = data_.get();
@@ -191,7 +206,7 @@ Verdict FeasibilityChecker::handOver(const std::vector<ObjectXY>& objects, int o
   std::vector<ObjectXY> board = objects;
   board[object] = at;
   world_.setObjects(d, board);
-  const RobotConfig home{base_x_m, s.arm.q_home_rad};
+  const RobotConfig home = RobotConfig::at(base, s.arm.q_home_rad);
 
   Verdict v;
   std::string first_cause;
@@ -202,30 +217,29 @@ Verdict FeasibilityChecker::handOver(const std::vector<ObjectXY>& objects, int o
     const std::string at_yaw = fmt(" at yaw %.0f deg: ", deg(yaw));
     Line empty, loaded;
     std::string cause;
-    if (!solveLine(at, yaw, base_x_m, 0.0, nullptr, &empty, &cause, &v)) {
+    if (!solveLine(at, yaw, base, 0.0, nullptr, &empty, &cause, &v)) {
       fail(cause);
       continue;
     }
     // Empty hand along the line (the checks run from the grasp pose outwards).
     setHand(-1);
-    std::vector<RobotConfig> empty_path = {empty.points[0]};
-    if (!planner_.checkPath(d, empty.points, &empty_path, &cause, &v.collision_checks)) {
+    std::vector<RobotConfig> empty_path;
+    if (!checkPolyline(empty.points, &empty_path, &cause, &v)) {
       fail("empty-handed approach line" + at_yaw + cause);
       continue;
     }
-    if (!solveLine(at, yaw, base_x_m, s.object.lift_m, &empty, &loaded, &cause, &v)) {
+    if (!solveLine(at, yaw, base, s.object.lift_m, &empty, &loaded, &cause, &v)) {
       fail(cause);
       continue;
     }
     setHand(object);
-    std::vector<RobotConfig> lift_path = {empty.points[0]};
-    if (!planner_.checkLine(d, empty.points[0], loaded.points[0], &lift_path, &cause,
-                            &v.collision_checks)) {
+    std::vector<RobotConfig> lift_path;
+    if (!checkPolyline({empty.points[0], loaded.points[0]}, &lift_path, &cause, &v)) {
       fail((picking ? "lift" : "lowering") + at_yaw + cause);
       continue;
     }
-    std::vector<RobotConfig> loaded_path = {loaded.points[0]};
-    if (!planner_.checkPath(d, loaded.points, &loaded_path, &cause, &v.collision_checks)) {
+    std::vector<RobotConfig> loaded_path;
+    if (!checkPolyline(loaded.points, &loaded_path, &cause, &v)) {
       fail("approach line holding the object" + at_yaw + cause);
       continue;
     }
@@ -234,15 +248,13 @@ Verdict FeasibilityChecker::handOver(const std::vector<ObjectXY>& objects, int o
     const RobotConfig& pre_in = (picking ? empty : loaded).points.back();
     const RobotConfig& pre_out = (picking ? loaded : empty).points.back();
     setHand(held_in);
-    const ArmPath in = planner_.plan(d, home, pre_in, mix(seed, 1));
-    v.collision_checks += in.collision_checks;
+    const ArmPath in = planMotion(home, pre_in, mix(seed, 1), &v);
     if (!in.ok) {
       fail("home to pre-grasp" + at_yaw + in.cause);
       continue;
     }
     setHand(held_out);
-    const ArmPath out = planner_.plan(d, pre_out, home, mix(seed, 2));
-    v.collision_checks += out.collision_checks;
+    const ArmPath out = planMotion(pre_out, home, mix(seed, 2), &v);
     if (!out.ok) {
       fail("pre-grasp to home" + at_yaw + out.cause);
       continue;
@@ -277,16 +289,16 @@ Verdict FeasibilityChecker::handOver(const std::vector<ObjectXY>& objects, int o
   return v;
 }
 
-Verdict FeasibilityChecker::grasp(const std::vector<ObjectXY>& objects, int object, double base_x_m,
-                                  uint64_t seed) {
-  return handOver(objects, object, objects.at(object), base_x_m, seed, true);
+Verdict FeasibilityChecker::grasp(const std::vector<ObjectXY>& objects, int object,
+                                  const BasePose& base, uint64_t seed) {
+  return handOver(objects, object, objects.at(object), base, seed, true);
 }
 
 Verdict FeasibilityChecker::place(const std::vector<ObjectXY>& objects, int object,
-                                  const ObjectXY& spot, double base_x_m, uint64_t seed) {
+                                  const ObjectXY& spot, const BasePose& base, uint64_t seed) {
   Verdict v;
   if (!spotIsFree(objects, object, spot, &v.cause)) return v;
-  return handOver(objects, object, spot, base_x_m, seed, false);
+  return handOver(objects, object, spot, base, seed, false);
 }
 
 }  // namespace ortamp

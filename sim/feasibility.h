@@ -40,11 +40,14 @@ class FeasibilityChecker {
  public:
   explicit FeasibilityChecker(const World& world);
 
-  // objects: positions by instance id; held: instance id or -1.
-  Verdict baseMove(const std::vector<ObjectXY>& objects, int held, double from_x_m, double to_x_m);
-  Verdict grasp(const std::vector<ObjectXY>& objects, int object, double base_x_m, uint64_t seed);
+  // objects: positions by instance id; held: instance id or -1; base: where the base stands
+  // (from, to: where a base move starts and ends).
+  Verdict baseMove(const std::vector<ObjectXY>& objects, int held, const BasePose& from,
+                   const BasePose& to);
+  Verdict grasp(const std::vector<ObjectXY>& objects, int object, const BasePose& base,
+                uint64_t seed);
   Verdict place(const std::vector<ObjectXY>& objects, int object, const ObjectXY& spot,
-                double base_x_m, uint64_t seed);
+                const BasePose& base, uint64_t seed);
 
   // Is the spot free for object `object` (inside the workspace, clear of all others)?
   bool spotIsFree(const std::vector<ObjectXY>& objects, int object, const ObjectXY& spot,
@@ -56,12 +59,18 @@ class FeasibilityChecker {
   struct Line;  // one yaw's approach line of IK configurations
   // IK along the approach line to `at`, lift_m above the grasp height; warm-started from `warm`
   // (the same line at the grasp height) when given, else from the seed table with restarts.
-  bool solveLine(const ObjectXY& at, double yaw, double base_x_m, double lift_m, const Line* warm,
-                 Line* out, std::string* cause, Verdict* v);
+  bool solveLine(const ObjectXY& at, double yaw, const BasePose& base, double lift_m,
+                 const Line* warm, Line* out, std::string* cause, Verdict* v);
   // Held object and the gripper's opening for it (pre-grasp opening when empty).
   void setHand(int held);
+  // The sound check of the polyline through `points` with the hand as set: the replay waypoints
+  // from points[0] on into *path, the checks counted in v.
+  bool checkPolyline(const std::vector<RobotConfig>& points, std::vector<RobotConfig>* path,
+                     std::string* cause, Verdict* v);
+  // A planned arm motion from `from` to `to` with the hand as set, the checks counted in v.
+  ArmPath planMotion(const RobotConfig& from, const RobotConfig& to, uint64_t seed, Verdict* v);
   Verdict handOver(const std::vector<ObjectXY>& objects, int object, const ObjectXY& at,
-                   double base_x_m, uint64_t seed, bool picking);
+                   const BasePose& base, uint64_t seed, bool picking);
 
   const World& world_;
   ArmKinematics kin_;

@@ -40,7 +40,9 @@ std::string tableKey(const SceneConfig& s, const std::vector<double>& yaws) {
 }  // namespace
 
 GraspSeedTable::GraspSeedTable(const SceneConfig& s, const std::vector<double>& yaws_rad)
-    : mount_x_m_(s.arm.mount_in_base_m[0]), mount_y_m_(s.arm.mount_in_base_m[1]) {
+    : kin_(s.arm, s.gripper),
+      mount_x_m_(s.arm.mount_in_base_m[0]),
+      mount_y_m_(s.arm.mount_in_base_m[1]) {
   // Grasps happen on the board, with the base anywhere on its rail.
   const double dx_lo = s.workspaceXMin() - s.base.x_max_m - mount_x_m_;
   const double dx_hi = s.workspaceXMax() - s.base.x_min_m - mount_x_m_;
@@ -50,7 +52,7 @@ GraspSeedTable::GraspSeedTable(const SceneConfig& s, const std::vector<double>& 
   dx0_m_ = dx_lo;
   dy0_m_ = dy_lo;
   const double z = s.shelf.board_top_z_m + s.object.grasp_height_m;
-  // The table is built in the arm's frame: base at 0, so a cell's world x is mount + dx.
+  // The table is built with the base at the rail's zero, so a cell's world x is mount + dx.
   const auto target = [&](int ix, int iy, double yaw) {
     GraspPose g;
     g.tcp_world_m = {mount_x_m_ + dx0_m_ + ix * kCellM, mount_y_m_ + dy0_m_ + iy * kCellM, z};
@@ -74,11 +76,11 @@ GraspSeedTable::GraspSeedTable(const SceneConfig& s, const std::vector<double>& 
     GraspPose ref;
     ref.tcp_world_m = {s.shelf.front_x_m + 0.3 * s.shelf.workspace_depth_m, 0.0, z};
     ref.yaw_rad = yaw;
-    const double ref_base = s.base.x_max_m - 0.05;
+    const BasePose ref_base{s.base.x_max_m - 0.05};
     const IkResult r0 = root_ik.solve(ref, ref_base, s.arm.q_home_rad);
-    const int root =
-        cellIndex(ref.tcp_world_m.x() - ref_base - mount_x_m_, ref.tcp_world_m.y() - mount_y_m_);
-    const IkResult rr = root_ik.solve(target(root / ny_, root % ny_, yaw), 0.0,
+    const Eigen::Vector3d ref_at_zero = kin_.baseMotion(ref_base).inverse() * ref.tcp_world_m;
+    const int root = cellIndex(ref_at_zero.x() - mount_x_m_, ref_at_zero.y() - mount_y_m_);
+    const IkResult rr = root_ik.solve(target(root / ny_, root % ny_, yaw), BasePose{},
                                       r0.success ? r0.q_rad : s.arm.q_home_rad);
     std::deque<int> queue;
     tried[root] = 1;
@@ -97,7 +99,7 @@ GraspSeedTable::GraspSeedTable(const SceneConfig& s, const std::vector<double>& 
         const int m = nb[0] * ny_ + nb[1];
         if (tried[m]) continue;
         tried[m] = 1;
-        const IkResult r = walk_ik.solve(target(nb[0], nb[1], yaw), 0.0, q[c]);
+        const IkResult r = walk_ik.solve(target(nb[0], nb[1], yaw), BasePose{}, q[c]);
         if (!r.success) continue;
         q[m] = r.q_rad;
         solved[m] = 1;
@@ -149,8 +151,11 @@ int GraspSeedTable::cellIndex(double dx_m, double dy_m) const {
   return index(dx_m - dx0_m_, nx_) * ny_ + index(dy_m - dy0_m_, ny_);
 }
 
-const ArmQ& GraspSeedTable::seed(size_t yaw_index, double base_x_m, double x_m, double y_m) const {
-  return seeds_.at(yaw_index)[cellIndex(x_m - base_x_m - mount_x_m_, y_m - mount_y_m_)];
+const ArmQ& GraspSeedTable::seed(size_t yaw_index, const BasePose& base, double x_m,
+                                 double y_m) const {
+  // The grasp carried back to the base at zero, where the table was built.
+  const Eigen::Vector3d at_zero = kin_.baseMotion(base).inverse() * Eigen::Vector3d(x_m, y_m, 0.0);
+  return seeds_.at(yaw_index)[cellIndex(at_zero.x() - mount_x_m_, at_zero.y() - mount_y_m_)];
 }
 
 }  // namespace ortamp

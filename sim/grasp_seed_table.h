@@ -20,6 +20,8 @@
 #include <memory>
 #include <vector>
 
+#include "sim/arm_kinematics.h"
+#include "sim/robot_config.h"
 #include "sim/scene_config.h"
 #include "sim/world.h"
 
@@ -35,8 +37,8 @@ class GraspSeedTable {
   static std::shared_ptr<const GraspSeedTable> forScene(const SceneConfig& scene,
                                                         const std::vector<double>& yaws_rad);
 
-  // The seed for yaw yaws_rad[yaw_index], the TCP at world (x_m, y_m), the base at base_x_m.
-  const ArmQ& seed(size_t yaw_index, double base_x_m, double x_m, double y_m) const;
+  // The seed for yaw yaws_rad[yaw_index], the TCP at world (x_m, y_m), the base at `base`.
+  const ArmQ& seed(size_t yaw_index, const BasePose& base, double x_m, double y_m) const;
 
   int cellsPerYaw() const { return nx_ * ny_; }
   int solvedCells(size_t yaw_index) const { return solved_.at(yaw_index); }
@@ -44,6 +46,7 @@ class GraspSeedTable {
  private:
   int cellIndex(double dx_m, double dy_m) const;  // clamped to the grid
 
+  ArmKinematics kin_;  // for the base's motion (the table is built with the base at zero)
   double mount_x_m_, mount_y_m_;
   double dx0_m_, dy0_m_;  // centre of cell (0, 0), relative to the mount
   int nx_ = 0, ny_ = 0;

@@ -27,7 +27,7 @@ constexpr double kOrientationWeight = 0.1;
 // z (1). Seven residuals for seven joints: the arm keeps one redundant degree of freedom.
 struct GraspResidual {
   const ArmKinematics* kin;
-  double base_x;
+  BasePose base;
   Eigen::Vector3d p;  // target TCP position
   Eigen::Vector3d a;  // approach direction
 
@@ -35,7 +35,7 @@ struct GraspResidual {
   bool operator()(const T* q, T* r) const {
     Eigen::Matrix<T, 3, 1> pt;
     Eigen::Matrix<T, 3, 3> R;
-    kin->tcpFrameT(base_x, q, pt, R);
+    kin->tcpFrameT(base, q, pt, R);
     const T w(kOrientationWeight);
     for (int k = 0; k < 3; ++k) {
       r[k] = pt[k] - T(p[k]);
@@ -50,7 +50,7 @@ struct GraspResidual {
 // squared axis differences is 4 (1 - cos angle), so it has no spurious minima away from angle 0.
 struct PoseResidual {
   const ArmKinematics* kin;
-  double base_x;
+  BasePose base;
   Eigen::Vector3d p;
   Eigen::Matrix3d Rt;
 
@@ -58,7 +58,7 @@ struct PoseResidual {
   bool operator()(const T* q, T* r) const {
     Eigen::Matrix<T, 3, 1> pt;
     Eigen::Matrix<T, 3, 3> R;
-    kin->tcpFrameT(base_x, q, pt, R);
+    kin->tcpFrameT(base, q, pt, R);
     const T w(kOrientationWeight);
     for (int k = 0; k < 3; ++k) {
       r[k] = pt[k] - T(p[k]);
@@ -76,7 +76,7 @@ struct Errors {
 Errors graspErrors(const GraspResidual& f, const Joints& q) {
   Eigen::Vector3d pt;
   Eigen::Matrix3d R;
-  f.kin->tcpFrameT(f.base_x, q.data(), pt, R);
+  f.kin->tcpFrameT(f.base, q.data(), pt, R);
   const Eigen::Vector3d z = R.col(2);
   const double approach = std::atan2(z.cross(f.a).norm(), z.dot(f.a));
   const double roll = std::abs(std::asin(std::clamp(R(2, 1), -1.0, 1.0)));
@@ -86,7 +86,7 @@ Errors graspErrors(const GraspResidual& f, const Joints& q) {
 Errors poseErrors(const PoseResidual& f, const Joints& q) {
   Eigen::Vector3d pt;
   Eigen::Matrix3d R;
-  f.kin->tcpFrameT(f.base_x, q.data(), pt, R);
+  f.kin->tcpFrameT(f.base, q.data(), pt, R);
   const Eigen::AngleAxisd err(f.Rt.transpose() * R);
   return {(pt - f.p).norm(), std::abs(err.angle())};
 }
@@ -109,6 +109,9 @@ uint64_t mix(uint64_t h, double v) {
   std::memcpy(&bits, &v, sizeof bits);
   return splitmix64(h ^ bits);
 }
+
+// The base pose into the restart generator's seed.
+uint64_t mix(uint64_t h, const BasePose& base) { return mix(h, base.x_m); }
 
 template <typename Functor, int kResiduals, typename ErrorFn>
 IkResult runIk(const ArmKinematics& kin, const IkOptions& opt, Functor functor, uint64_t seed,
@@ -248,12 +251,14 @@ PandaIk::PandaIk(const RobotChain& chain, IkOptions options) : kin_(chain), opti
 void PandaIk::computeReachBound() {
   shoulder_to_flange_max_m_ = 0;
   const Joints zero{};
-  const Eigen::Vector3d s0 = kin_.linkPose(0.0, zero, 2).translation();
+  // At the rail's zero: the shoulder of a base elsewhere is baseMotion(base) * s0.
+  const auto at = [](const Joints& q) { return RobotConfig::at(BasePose{}, q); };
+  const Eigen::Vector3d s0 = kin_.linkPose(at(zero), 2).translation();
   const auto wristGap = [&](const Joints& q) {
-    return (kin_.linkPose(0.0, q, 6).translation() - kin_.flangePose(0.0, q).translation()).norm();
+    return (kin_.linkPose(at(q), 6).translation() - kin_.flangePose(at(q)).translation()).norm();
   };
   const auto shoulderToWrist = [&](const Joints& q) {
-    return (kin_.linkPose(0.0, q, 6).translation() - s0).norm();
+    return (kin_.linkPose(at(q), 6).translation() - s0).norm();
   };
   const double wf = wristGap(zero);
   std::mt19937_64 rng(12345);
@@ -264,7 +269,7 @@ void PandaIk::computeReachBound() {
     for (int i = 0; i < kN; ++i) q[i] = lo[i] + unitInterval(rng) * (hi[i] - lo[i]);
     Joints only4 = zero;
     only4[3] = q[3];
-    if ((kin_.linkPose(0.0, q, 2).translation() - s0).norm() > 1e-9 ||
+    if ((kin_.linkPose(at(q), 2).translation() - s0).norm() > 1e-9 ||
         std::abs(wristGap(q) - wf) > 1e-9 ||
         std::abs(shoulderToWrist(q) - shoulderToWrist(only4)) > 1e-9)
       return;  // not the structure the bound relies on
@@ -279,22 +284,21 @@ void PandaIk::computeReachBound() {
     // |d|S-W|/dq4| <= the distance of W from joint 4's axis point.
     lipschitz = std::max(
         lipschitz,
-        (kin_.linkPose(0.0, q, 6).translation() - kin_.linkPose(0.0, q, 4).translation()).norm());
+        (kin_.linkPose(at(q), 6).translation() - kin_.linkPose(at(q), 4).translation()).norm());
   }
   shoulder_at_zero_base_ = s0;
   flange_from_tcp_m_ =
-      (kin_.tcpPose(0.0, zero).translation() - kin_.flangePose(0.0, zero).translation()).norm();
+      (kin_.tcpPose(at(zero)).translation() - kin_.flangePose(at(zero)).translation()).norm();
   shoulder_to_flange_max_m_ = best + 0.5 * dq * lipschitz + wf;
 }
 
-IkResult PandaIk::solve(const GraspPose& target, double base_x_m,
-                        const std::array<double, 7>& q_seed) const {
-  GraspResidual f{&kin_, base_x_m, target.tcp_world_m,
+IkResult PandaIk::solve(const GraspPose& target, const BasePose& base, const ArmQ& q_seed) const {
+  GraspResidual f{&kin_, base, target.tcp_world_m,
                   Eigen::Vector3d(std::cos(target.yaw_rad), std::sin(target.yaw_rad), 0.0)};
   if (shoulder_to_flange_max_m_ > 0) {
     // The flange of a side grasp sits behind the TCP along the approach: out of reach, no IK.
     const Eigen::Vector3d flange = f.p - flange_from_tcp_m_ * f.a;
-    const Eigen::Vector3d shoulder = shoulder_at_zero_base_ + Eigen::Vector3d(base_x_m, 0, 0);
+    const Eigen::Vector3d shoulder = kin_.baseMotion(base) * shoulder_at_zero_base_;
     const double excess = (flange - shoulder).norm() - shoulder_to_flange_max_m_;
     if (excess > options_.position_tolerance_m) {
       IkResult out;
@@ -309,17 +313,17 @@ IkResult PandaIk::solve(const GraspPose& target, double base_x_m,
   }
   uint64_t h = splitmix64(options_.seed ^ 0x67726173ull);  // "gras"
   for (int k = 0; k < 3; ++k) h = mix(h, target.tcp_world_m[k]);
-  h = mix(mix(h, target.yaw_rad), base_x_m);
+  h = mix(mix(h, target.yaw_rad), base);
   return runIk<GraspResidual, 7>(kin_, options_, f, h, q_seed, graspErrors);
 }
 
-IkResult PandaIk::solvePose(const Eigen::Isometry3d& tcp_world, double base_x_m,
-                            const std::array<double, 7>& q_seed) const {
-  PoseResidual f{&kin_, base_x_m, tcp_world.translation(), tcp_world.linear()};
+IkResult PandaIk::solvePose(const Eigen::Isometry3d& tcp_world, const BasePose& base,
+                            const ArmQ& q_seed) const {
+  PoseResidual f{&kin_, base, tcp_world.translation(), tcp_world.linear()};
   uint64_t h = splitmix64(options_.seed ^ 0x706f7365ull);  // "pose"
   for (int k = 0; k < 3; ++k) h = mix(h, tcp_world.translation()[k]);
   for (int k = 0; k < 9; ++k) h = mix(h, tcp_world.linear().data()[k]);
-  h = mix(h, base_x_m);
+  h = mix(h, base);
   return runIk<PoseResidual, 12>(kin_, options_, f, h, q_seed, poseErrors);
 }
 

@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 
 #include "sim/arm_kinematics.h"
+#include "sim/robot_config.h"
 #include "sim/scene_config.h"
 
 namespace ortamp {
@@ -49,14 +50,13 @@ class PandaIk {
   // From the kinematic chain parsed from the robot's URDF (robotChain(scene)).
   explicit PandaIk(const RobotChain& chain, IkOptions options = {});
 
-  // Side grasp at base_x_m (the slide of the mobile base), warm-started from q_seed (clamped to
-  // the limits), then from up to options.max_restarts random in-limit configurations.
-  IkResult solve(const GraspPose& target, double base_x_m,
-                 const std::array<double, 7>& q_seed) const;
+  // Side grasp with the mobile base at `base`, warm-started from q_seed (clamped to the limits),
+  // then from up to options.max_restarts random in-limit configurations.
+  IkResult solve(const GraspPose& target, const BasePose& base, const ArmQ& q_seed) const;
 
   // Full 6-DoF TCP pose (position and all three axes), same machinery as solve().
-  IkResult solvePose(const Eigen::Isometry3d& tcp_world, double base_x_m,
-                     const std::array<double, 7>& q_seed) const;
+  IkResult solvePose(const Eigen::Isometry3d& tcp_world, const BasePose& base,
+                     const ArmQ& q_seed) const;
 
   const ArmKinematics& kinematics() const { return kin_; }
 
@@ -71,7 +71,7 @@ class PandaIk {
 
   ArmKinematics kin_;
   IkOptions options_;
-  Eigen::Vector3d shoulder_at_zero_base_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d shoulder_at_zero_base_ = Eigen::Vector3d::Zero();  // base at the rail's zero
   double shoulder_to_flange_max_m_ = 0;
   double flange_from_tcp_m_ = 0;  // along the hand z
 };

@@ -20,9 +20,9 @@ std::vector<double> rail(const SceneConfig& s, double step_m) {
 // Graspable from some base position (nominal first, then the rail in order).
 bool graspableFromSomeBase(FeasibilityChecker& check, const std::vector<ObjectXY>& objects,
                            const std::vector<double>& bases, double nominal) {
-  if (check.grasp(objects, 0, nominal, 1).ok) return true;
+  if (check.grasp(objects, 0, BasePose{nominal}, 1).ok) return true;
   for (double b : bases)
-    if (check.grasp(objects, 0, b, 1).ok) return true;
+    if (check.grasp(objects, 0, BasePose{b}, 1).ok) return true;
   return false;
 }
 
@@ -59,10 +59,10 @@ ReachReport measureReach(const SceneConfig& s, double grid_m, double base_step_m
       r.pose_y_m.push_back(y);
       r.pose_bases.emplace_back();
       const std::vector<ObjectXY> objects = {{x, y}};
-      r.from_nominal += check.grasp(objects, 0, s.base.x_nominal_m, 1).ok;
+      r.from_nominal += check.grasp(objects, 0, BasePose{s.base.x_nominal_m}, 1).ok;
       bool any = false;
       for (size_t k = 0; k < r.base_x_m.size(); ++k)
-        if (check.grasp(objects, 0, r.base_x_m[k], 1).ok) {
+        if (check.grasp(objects, 0, BasePose{r.base_x_m[k]}, 1).ok) {
           ++r.reachable_from[k];
           r.pose_bases.back().push_back(static_cast<int>(k));
           any = true;

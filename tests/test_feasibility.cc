@@ -23,11 +23,11 @@ TEST(Feasibility, LoneObjectsAcrossTheBoardAreGraspableAndTheBasePositionMatters
   for (double x = 0.85; x <= 1.16; x += 0.05)
     for (double y = -0.3; y <= 0.31; y += 0.1) {
       ++total;
-      from_nominal += check.grasp({{x, y}}, 0, scene.base.x_nominal_m, 1).ok;
+      from_nominal += check.grasp({{x, y}}, 0, BasePose{scene.base.x_nominal_m}, 1).ok;
       // Somewhere on the front half of the rail.
       Verdict v;
       for (double base = scene.base.x_max_m; base >= scene.base.x_nominal_m; base -= 0.04) {
-        v = check.grasp({{x, y}}, 0, base, 1);
+        v = check.grasp({{x, y}}, 0, BasePose{base}, 1);
         if (v.ok) break;
       }
       from_rail += v.ok;
@@ -53,15 +53,15 @@ TEST(Feasibility, FarBackOrBlockedObjectsAreNot) {
   World world(scene, 2);
   FeasibilityChecker check(world);
   // From the rail's far end the back of the board is out of reach.
-  Verdict v = check.grasp({{1.15, 0.0}, {0.85, 0.3}}, 0, scene.base.x_min_m, 1);
+  Verdict v = check.grasp({{1.15, 0.0}, {0.85, 0.3}}, 0, BasePose{scene.base.x_min_m}, 1);
   EXPECT_FALSE(v.ok);
   EXPECT_NE(v.cause.find("no IK for the grasp"), std::string::npos) << v.cause;
   // An obstacle right in front blocks every approach yaw.
-  v = check.grasp({{1.0, 0.0}, {0.9, 0.0}}, 0, scene.base.x_nominal_m, 1);
+  v = check.grasp({{1.0, 0.0}, {0.9, 0.0}}, 0, BasePose{scene.base.x_nominal_m}, 1);
   EXPECT_FALSE(v.ok);
   EXPECT_NE(v.cause.find("object_1"), std::string::npos) << v.cause;
   // ... and is graspable itself.
-  v = check.grasp({{1.0, 0.0}, {0.9, 0.0}}, 1, scene.base.x_nominal_m, 1);
+  v = check.grasp({{1.0, 0.0}, {0.9, 0.0}}, 1, BasePose{scene.base.x_nominal_m}, 1);
   EXPECT_TRUE(v.ok) << v.cause;
 }
 
@@ -75,7 +75,8 @@ TEST(Feasibility, BaseMovesStayOnTheRailAndClearOfTheShelf) {
   for (uint64_t seed = 0; seed < 100; ++seed) {
     const Instance inst = generateInstance(scene, 15, seed);
     for (int held : {-1, 3}) {
-      const Verdict v = check.baseMove(inst.objects, held, scene.base.x_min_m, scene.base.x_max_m);
+      const Verdict v = check.baseMove(inst.objects, held, BasePose{scene.base.x_min_m},
+                                       BasePose{scene.base.x_max_m});
       ASSERT_TRUE(v.ok) << "seed " << seed << ": " << v.cause;
       ASSERT_EQ(v.segments.size(), 1u);
       if (seed > 0) continue;  // the waypoints do not depend on the board
@@ -93,10 +94,10 @@ TEST(Feasibility, BaseMovesStayOnTheRailAndClearOfTheShelf) {
     }
   }
   const Instance inst = generateInstance(scene, 15, 5);
-  Verdict v = check.baseMove(inst.objects, -1, 0.0, scene.base.x_max_m + 0.01);
+  Verdict v = check.baseMove(inst.objects, -1, BasePose{0.0}, BasePose{scene.base.x_max_m + 0.01});
   EXPECT_FALSE(v.ok);
   EXPECT_NE(v.cause.find("chassis"), std::string::npos) << v.cause;
-  v = check.baseMove(inst.objects, -1, 0.0, scene.base.x_min_m - 0.01);
+  v = check.baseMove(inst.objects, -1, BasePose{0.0}, BasePose{scene.base.x_min_m - 0.01});
   EXPECT_FALSE(v.ok);
   EXPECT_NE(v.cause.find("rail"), std::string::npos) << v.cause;
 }
@@ -114,7 +115,7 @@ TEST(Feasibility, PlacementNeedsAFreeSpotInsideTheWorkspace) {
   EXPECT_TRUE(check.spotIsFree(objects, 1, {0.9, -0.2}, &cause));
   // Its own old spot does not count against it.
   EXPECT_TRUE(check.spotIsFree(objects, 1, {0.9, 0.21}, &cause));
-  const Verdict v = check.place(objects, 1, {0.9, -0.2}, scene.base.x_nominal_m, 1);
+  const Verdict v = check.place(objects, 1, {0.9, -0.2}, BasePose{scene.base.x_nominal_m}, 1);
   EXPECT_TRUE(v.ok) << v.cause;
 }
 
@@ -135,16 +136,16 @@ TEST(GraspSeedTable, SeedsWarmStartGraspsAndAreTheSameEveryTime) {
     for (double base_x : {scene.base.x_min_m, scene.base.x_nominal_m, scene.base.x_max_m})
       for (double x = scene.workspaceXMin() + 0.04; x < scene.workspaceXMax(); x += 0.07)
         for (double y = scene.workspaceYMin() + 0.04; y < scene.workspaceYMax(); y += 0.07) {
-          const ArmQ& qa = a.seed(k, base_x, x, y);
-          const ArmQ& qb = b.seed(k, base_x, x, y);
+          const ArmQ& qa = a.seed(k, BasePose{base_x}, x, y);
+          const ArmQ& qb = b.seed(k, BasePose{base_x}, x, y);
           ASSERT_EQ(0, std::memcmp(qa.data(), qb.data(), sizeof qa)) << "tables differ";
           GraspPose g;
           g.tcp_world_m = {x, y, scene.shelf.board_top_z_m + scene.object.grasp_height_m};
           g.yaw_rad = yaws[k];
-          if (!restarts.solve(g, base_x, scene.arm.q_home_rad).success) continue;
+          if (!restarts.solve(g, BasePose{base_x}, scene.arm.q_home_rad).success) continue;
           ++reachable;
-          from_table += warm.solve(g, base_x, qa).success;
-          from_home += warm.solve(g, base_x, scene.arm.q_home_rad).success;
+          from_table += warm.solve(g, BasePose{base_x}, qa).success;
+          from_home += warm.solve(g, BasePose{base_x}, scene.arm.q_home_rad).success;
         }
   }
   // Measured: of 302 grasps that IK with restarts reaches, a warm start alone solves 294 from
@@ -153,9 +154,9 @@ TEST(GraspSeedTable, SeedsWarmStartGraspsAndAreTheSameEveryTime) {
   EXPECT_GE(from_table, reachable * 9 / 10) << from_table << " / " << reachable;
   EXPECT_GT(from_table, from_home) << from_home << " / " << reachable;
   // Lookups outside the grid clamp to its edge instead of reading past it.
-  EXPECT_EQ(&a.seed(0, 0.0, 100.0, -100.0), &a.seed(0, 0.0, 50.0, -50.0));
-  EXPECT_EQ(&a.seed(0, 0.0, std::nan(""), 0.0), &a.seed(0, 0.0, -100.0, 0.0));
-  EXPECT_THROW(a.seed(yaws.size(), 0.0, 1.0, 0.0), std::out_of_range);
+  EXPECT_EQ(&a.seed(0, BasePose{0.0}, 100.0, -100.0), &a.seed(0, BasePose{0.0}, 50.0, -50.0));
+  EXPECT_EQ(&a.seed(0, BasePose{0.0}, std::nan(""), 0.0), &a.seed(0, BasePose{0.0}, -100.0, 0.0));
+  EXPECT_THROW(a.seed(yaws.size(), BasePose{0.0}, 1.0, 0.0), std::out_of_range);
 
   // One table per distinct scene, shared.
   const auto s1 = GraspSeedTable::forScene(scene, yaws), s2 = GraspSeedTable::forScene(scene, yaws);
@@ -199,7 +200,7 @@ TEST(ArmPlanner, CertifiedLinesPenetrateNothingBeyondTheToleranceWhenSampledDens
                        scene.workspaceYMin() + u() * scene.shelf.workspace_width_m,
                        scene.shelf.board_top_z_m + scene.object.grasp_height_m + 0.03 * u()},
                       (u() - 0.5) * 1.0};
-    const IkResult r = ik.solve(g, base, scene.arm.q_home_rad);
+    const IkResult r = ik.solve(g, BasePose{base}, scene.arm.q_home_rad);
     if (!r.success) continue;
     RobotConfig a{base, r.q_rad}, b = a;
     for (int i = 0; i < 7; ++i) b.arm_q_rad[i] += (u() - 0.5) * 0.12;
@@ -238,9 +239,9 @@ TEST(SceneCalibration, TheBasePositionMattersAndTheMeasuredGapsAreTheThresholds)
   FeasibilityChecker check_one(one), check_two(two);
   const double x = gaps.target_x_m, r = scene.object.radius_m;
   const auto fromSomeBase = [&](FeasibilityChecker& check, const std::vector<ObjectXY>& board) {
-    if (check.grasp(board, 0, scene.base.x_nominal_m, 1).ok) return true;
+    if (check.grasp(board, 0, BasePose{scene.base.x_nominal_m}, 1).ok) return true;
     for (double b = scene.base.x_min_m; b <= scene.base.x_max_m + 1e-9; b += 0.04)
-      if (check.grasp(board, 0, b, 1).ok) return true;
+      if (check.grasp(board, 0, BasePose{b}, 1).ok) return true;
     return false;
   };
   const auto side = [&](double gap) {

@@ -42,7 +42,7 @@ GripperConfig gripper() {
 // Unweighted side-grasp errors recomputed from the FK, independently of the solver.
 void graspErrors(const ArmKinematics& kin, const GraspPose& t, double base_x, const Joints& q,
                  double* pos, double* ang) {
-  const Eigen::Isometry3d T = kin.tcpPose(base_x, q);
+  const Eigen::Isometry3d T = kin.tcpPose({base_x, q});
   const Eigen::Vector3d a(std::cos(t.yaw_rad), std::sin(t.yaw_rad), 0.0);
   const Eigen::Vector3d z = T.linear().col(2);
   const Eigen::Vector3d y = T.linear().col(1);
@@ -53,23 +53,23 @@ void graspErrors(const ArmKinematics& kin, const GraspPose& t, double base_x, co
 TEST(ArmKinematics, ZeroConfigurationFlange) {
   const ArmKinematics kin(pandaArm({0, 0, 0}), gripper());
   const Joints q{};
-  const Eigen::Isometry3d F = kin.flangePose(0.0, q);
+  const Eigen::Isometry3d F = kin.flangePose({0.0, q});
   EXPECT_NEAR(F.translation().x(), 0.088, 1e-12);
   EXPECT_NEAR(F.translation().y(), 0.0, 1e-12);
   EXPECT_NEAR(F.translation().z(), 0.926, 1e-12);
   // At q = 0 the flange z axis points straight down.
   EXPECT_NEAR(F.linear().col(2).z(), -1.0, 1e-12);
   // Link frames at q = 0: link 1 at 0.333, link 3 at 0.649, link 5 at (0, 0, 1.033).
-  EXPECT_NEAR(kin.linkPose(0.0, q, 1).translation().z(), 0.333, 1e-12);
-  EXPECT_NEAR(kin.linkPose(0.0, q, 3).translation().z(), 0.649, 1e-12);
-  EXPECT_NEAR((kin.linkPose(0.0, q, 5).translation() - Eigen::Vector3d(0, 0, 1.033)).norm(), 0.0,
+  EXPECT_NEAR(kin.linkPose({0.0, q}, 1).translation().z(), 0.333, 1e-12);
+  EXPECT_NEAR(kin.linkPose({0.0, q}, 3).translation().z(), 0.649, 1e-12);
+  EXPECT_NEAR((kin.linkPose({0.0, q}, 5).translation() - Eigen::Vector3d(0, 0, 1.033)).norm(), 0.0,
               1e-12);
   // TCP = flange + 0.14 along the (downward) flange z; hand = flange rotated by -pi/4 about z.
-  const Eigen::Isometry3d T = kin.tcpPose(0.0, q);
+  const Eigen::Isometry3d T = kin.tcpPose({0.0, q});
   EXPECT_NEAR((T.translation() - Eigen::Vector3d(0.088, 0, 0.926 - 0.14)).norm(), 0.0, 1e-12);
   const Eigen::Matrix3d Rz = Eigen::AngleAxisd(-kPi / 4, Eigen::Vector3d::UnitZ()).matrix();
   EXPECT_NEAR((T.linear() - F.linear() * Rz).norm(), 0.0, 1e-12);
-  EXPECT_NEAR((kin.handPose(0.0, q).translation() - F.translation()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((kin.handPose({0.0, q}).translation() - F.translation()).norm(), 0.0, 1e-12);
 }
 
 TEST(ArmKinematics, MountAndBaseOffset) {
@@ -77,10 +77,10 @@ TEST(ArmKinematics, MountAndBaseOffset) {
   const ArmKinematics kin(pandaArm(), gripper());
   const Joints q{0.1, -0.3, 0.2, -1.8, 0.4, 1.6, -0.5};
   const Eigen::Vector3d shift(0.25 + 0.30, 0.0, 0.39);
-  EXPECT_NEAR((kin.linkPose(0.25, q, 0).translation() - shift).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((kin.linkPose({0.25, q}, 0).translation() - shift).norm(), 0.0, 1e-15);
   for (int i = 0; i <= 7; ++i) {
-    const Eigen::Isometry3d A = kin.linkPose(0.25, q, i);
-    const Eigen::Isometry3d B = kin0.linkPose(0.0, q, i);
+    const Eigen::Isometry3d A = kin.linkPose({0.25, q}, i);
+    const Eigen::Isometry3d B = kin0.linkPose({0.0, q}, i);
     EXPECT_NEAR((A.translation() - B.translation() - shift).norm(), 0.0, 1e-12);
     EXPECT_NEAR((A.linear() - B.linear()).norm(), 0.0, 1e-12);
   }
@@ -102,11 +102,11 @@ TEST(PandaIk, FullPoseFromRandomSeeds) {
   for (int k = 0; k < n; ++k) {
     const Joints q_true = testing_support::randomArmQ(rng, arm);
     const Joints q_seed = testing_support::randomArmQ(rng, arm);
-    const Eigen::Isometry3d target = ik.kinematics().tcpPose(base_x, q_true);
-    const IkResult r = ik.solvePose(target, base_x, q_seed);
+    const Eigen::Isometry3d target = ik.kinematics().tcpPose({base_x, q_true});
+    const IkResult r = ik.solvePose(target, BasePose{base_x}, q_seed);
     if (!r.success) continue;
     ++solved;
-    const Eigen::Isometry3d got = ik.kinematics().tcpPose(base_x, r.q_rad);
+    const Eigen::Isometry3d got = ik.kinematics().tcpPose({base_x, r.q_rad});
     EXPECT_LE((got.translation() - target.translation()).norm(), 1e-3);
     EXPECT_LE(Eigen::AngleAxisd(target.linear().transpose() * got.linear()).angle(), 0.01);
     EXPECT_TRUE(ik.kinematics().withinLimits(r.q_rad));
@@ -132,7 +132,7 @@ TEST(PandaIk, SideGraspsOnTheShelfBoard) {
     for (double y = -0.3; y <= 0.3 + 1e-9; y += 0.05) {
       for (int iw = -2; iw <= 2; ++iw) {
         const GraspPose t{Eigen::Vector3d(x, y, z), iw * 15.0 * kPi / 180.0};
-        const IkResult r = ik.solve(t, base_x, scene.arm.q_home_rad);
+        const IkResult r = ik.solve(t, BasePose{base_x}, scene.arm.q_home_rad);
         ++total;
         if (!r.success) continue;
         ++solved;
@@ -158,16 +158,16 @@ TEST(PandaIk, Deterministic) {
   // A target the warm start cannot reach from this seed, so the restarts are exercised too.
   const GraspPose t{Eigen::Vector3d(1.05, -0.15, 0.72), 0.2};
   const Joints seed{2.5, 1.5, -2.5, -0.2, 2.5, 0.1, -2.5};
-  const IkResult a = ik.solve(t, 0.2, seed);
+  const IkResult a = ik.solve(t, BasePose{0.2}, seed);
   ASSERT_TRUE(a.success);
   EXPECT_GT(a.restarts_used, 0);
   // The same solver on two threads at once (it is shared, const), then again on this one.
   IkResult c1, c2;
-  std::thread t1([&] { c1 = ik.solve(t, 0.2, seed); });
-  std::thread t2([&] { c2 = ik.solve(t, 0.2, seed); });
+  std::thread t1([&] { c1 = ik.solve(t, BasePose{0.2}, seed); });
+  std::thread t2([&] { c2 = ik.solve(t, BasePose{0.2}, seed); });
   t1.join();
   t2.join();
-  const IkResult b = ik.solve(t, 0.2, seed);
+  const IkResult b = ik.solve(t, BasePose{0.2}, seed);
   for (const IkResult& r : std::array<IkResult, 3>{b, c1, c2}) {
     EXPECT_EQ(std::memcmp(a.q_rad.data(), r.q_rad.data(), sizeof(a.q_rad)), 0);
     EXPECT_EQ(std::memcmp(&a.position_error_m, &r.position_error_m, sizeof(double)), 0);
@@ -175,9 +175,9 @@ TEST(PandaIk, Deterministic) {
     EXPECT_EQ(a.success, r.success);
   }
 
-  const Eigen::Isometry3d P = ik.kinematics().tcpPose(0.2, arm.q_home_rad);
-  const IkResult d = ik.solvePose(P, 0.2, seed);
-  const IkResult e = ik.solvePose(P, 0.2, seed);
+  const Eigen::Isometry3d P = ik.kinematics().tcpPose({0.2, arm.q_home_rad});
+  const IkResult d = ik.solvePose(P, BasePose{0.2}, seed);
+  const IkResult e = ik.solvePose(P, BasePose{0.2}, seed);
   ASSERT_TRUE(d.success);
   EXPECT_EQ(std::memcmp(d.q_rad.data(), e.q_rad.data(), sizeof(d.q_rad)), 0);
 }
@@ -192,7 +192,7 @@ TEST(PandaIk, WarmStartNeedsNoRestart) {
       for (int iw = -2; iw <= 2; ++iw) {
         const GraspPose t{Eigen::Vector3d(0.95 + 0.05 * ix, 0.05 * iy, 0.72),
                           iw * 15.0 * kPi / 180.0};
-        const IkResult r0 = ik.solve(t, base_x, arm.q_home_rad);
+        const IkResult r0 = ik.solve(t, BasePose{base_x}, arm.q_home_rad);
         if (!r0.success) continue;
         // A seed pressed against a joint stop is a different matter: the projected LM step can
         // stall there, and a 1 cm move may leave the reachable set altogether. Warm starts are
@@ -207,7 +207,7 @@ TEST(PandaIk, WarmStartNeedsNoRestart) {
              {Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d(0, -0.01, 0),
               Eigen::Vector3d(0, 0, 0.01)}) {
           const GraspPose t1{t.tcp_world_m + step, t.yaw_rad};
-          const IkResult r1 = ik.solve(t1, base_x, r0.q_rad);
+          const IkResult r1 = ik.solve(t1, BasePose{base_x}, r0.q_rad);
           EXPECT_TRUE(r1.success);
           EXPECT_EQ(r1.restarts_used, 0);
           ++checked;
@@ -232,23 +232,23 @@ TEST(PandaIk, ReachBoundHoldsAtEveryConfigurationAndIsTight) {
   const ArmKinematics& kin = ik.kinematics();
   std::mt19937_64 rng(5);
   const ArmKinematics::Joints zero{};
-  const Eigen::Vector3d shoulder = kin.linkPose(0.0, zero, 2).translation();
+  const Eigen::Vector3d shoulder = kin.linkPose({0.0, zero}, 2).translation();
   double worst = 0;
   for (int trial = 0; trial < 100000; ++trial) {
     const ArmKinematics::Joints q = testing_support::randomArmQ(rng, scene.arm);
-    worst = std::max(worst, (kin.flangePose(0.0, q).translation() - shoulder).norm());
+    worst = std::max(worst, (kin.flangePose({0.0, q}).translation() - shoulder).norm());
   }
   EXPECT_LE(worst, ik.shoulderToFlangeMaxM());
   EXPECT_GT(worst, ik.shoulderToFlangeMaxM() - 0.01) << "a loose bound would skip nothing";
   // A grasp beyond the bound fails at once, without restarts.
   const GraspPose far{{scene.base.x_min_m + 1.4, 0.0, 0.5}, 0.0};
-  const IkResult r = ik.solve(far, scene.base.x_min_m, scene.arm.q_home_rad);
+  const IkResult r = ik.solve(far, BasePose{scene.base.x_min_m}, scene.arm.q_home_rad);
   EXPECT_FALSE(r.success);
   EXPECT_EQ(r.restarts_used, 0);
   // The reported error is the flange's distance beyond the bound: the grasp was not iterated.
   const Eigen::Vector3d flange =
       far.tcp_world_m -
-      (kin.tcpPose(0.0, zero).translation() - kin.flangePose(0.0, zero).translation()).norm() *
+      (kin.tcpPose({0.0, zero}).translation() - kin.flangePose({0.0, zero}).translation()).norm() *
           Eigen::Vector3d::UnitX();
   const Eigen::Vector3d shoulder_there = shoulder + Eigen::Vector3d(scene.base.x_min_m, 0, 0);
   EXPECT_NEAR(r.position_error_m, (flange - shoulder_there).norm() - ik.shoulderToFlangeMaxM(),

@@ -249,7 +249,7 @@ TEST(Scene, FastCollisionVerdictAgreesWithMuJoCosFullPass) {
                          scene.workspaceYMin() + u() * scene.shelf.workspace_width_m,
                          scene.shelf.board_top_z_m + scene.object.grasp_height_m},
                         (u() - 0.5) * 1.2};
-      const IkResult r = ik.solve(g, base_x, scene.arm.q_home_rad);
+      const IkResult r = ik.solve(g, BasePose{base_x}, scene.arm.q_home_rad);
       if (!r.success) continue;
       q = r.q_rad;
     }

@@ -106,17 +106,17 @@ TEST(Urdf, ForwardKinematicsEqualsModifiedDhAtRandomConfigurations) {
     const double base_x = s.base.x_min_m + (s.base.x_max_m - s.base.x_min_m) * unitInterval(rng);
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     t.translation() = Eigen::Vector3d(base_x + 0.10, 0.0, 0.39);  // the mount, written out
-    compare(kin.linkPose(base_x, q, 0), t);
+    compare(kin.linkPose({base_x, q}, 0), t);
     for (int i = 0; i < 7; ++i) {
       t = t * dhStep(kA[i], kD[i], kAlpha[i], q[i]);
-      compare(kin.linkPose(base_x, q, i + 1), t);
+      compare(kin.linkPose({base_x, q}, i + 1), t);
     }
     const Eigen::Isometry3d flange = t * Eigen::Translation3d(0, 0, kFlangeD);
     const Eigen::Isometry3d hand = flange * Eigen::AngleAxisd(-M_PI / 4, Eigen::Vector3d::UnitZ());
     const Eigen::Isometry3d tcp = hand * Eigen::Translation3d(0, 0, 0.14);
-    compare(kin.flangePose(base_x, q), flange);
-    compare(kin.handPose(base_x, q), hand);
-    compare(kin.tcpPose(base_x, q), tcp);
+    compare(kin.flangePose({base_x, q}), flange);
+    compare(kin.handPose({base_x, q}), hand);
+    compare(kin.tcpPose({base_x, q}), tcp);
   }
   // A slip in the chain shows as centimetres or degrees; rounding is 1e-16.
   EXPECT_LT(worst_pos, 1e-9) << "worst position error (m)";
@@ -174,13 +174,13 @@ TEST(Urdf, GenericChainEqualsTheClosedFormDhChainBitForBit) {
     const double base_x = s.base.x_min_m + (s.base.x_max_m - s.base.x_min_m) * unitInterval(rng);
     Eigen::Vector3d p, p0;
     Eigen::Matrix3d R, R0;
-    kin.tcpFrameT(base_x, q.data(), p, R);
+    kin.tcpFrameT(BasePose{base_x}, q.data(), p, R);
     closedFormTcp(s, base_x, q.data(), p0, R0);
     std::array<Jet, 7> qj;
     for (int i = 0; i < 7; ++i) qj[i] = Jet(q[i], i);
     Eigen::Matrix<Jet, 3, 1> pj, pj0;
     Eigen::Matrix<Jet, 3, 3> Rj, Rj0;
-    kin.tcpFrameT(base_x, qj.data(), pj, Rj);
+    kin.tcpFrameT(BasePose{base_x}, qj.data(), pj, Rj);
     closedFormTcp(s, base_x, qj.data(), pj0, Rj0);
     for (int k = 0; k < 3; ++k) {
       mismatches += !sameBits(p[k], p0[k]) + !sameBits(pj[k].a, pj0[k].a);
@@ -195,7 +195,7 @@ TEST(Urdf, GenericChainEqualsTheClosedFormDhChainBitForBit) {
   // The constructor from the configuration builds the same chain.
   const ArmKinematics from_config(s.arm, s.gripper);
   const ArmKinematics::Joints q = s.arm.q_home_rad;
-  EXPECT_TRUE(from_config.tcpPose(0.1, q).matrix() == kin.tcpPose(0.1, q).matrix());
+  EXPECT_TRUE(from_config.tcpPose({0.1, q}).matrix() == kin.tcpPose({0.1, q}).matrix());
   EXPECT_EQ(from_config.qMin(), s.arm.q_min_rad);
   EXPECT_EQ(from_config.qMax(), s.arm.q_max_rad);
 }
@@ -246,15 +246,15 @@ TEST(Urdf, GeneralOriginsAgreeWithTheProductOfTheJointTransforms) {
       if (j.type == JointType::kRevolute) t = t * Eigen::AngleAxisd(q[arm], j.axis);
       Eigen::Isometry3d got;
       if (j.child_link == armLinkName(0))
-        got = kin.linkPose(x, q, 0);
+        got = kin.linkPose({x, q}, 0);
       else if (j.type == JointType::kRevolute)
-        got = kin.linkPose(x, q, ++arm);
+        got = kin.linkPose({x, q}, ++arm);
       else if (j.child_link == kFlangeLink)
-        got = kin.flangePose(x, q);
+        got = kin.flangePose({x, q});
       else if (j.child_link == kHandLink)
-        got = kin.handPose(x, q);
+        got = kin.handPose({x, q});
       else if (j.child_link == kTcpLink)
-        got = kin.tcpPose(x, q);
+        got = kin.tcpPose({x, q});
       else
         continue;
       worst = std::max(worst, (got.matrix() - t.matrix()).cwiseAbs().maxCoeff());

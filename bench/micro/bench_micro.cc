@@ -78,7 +78,7 @@ BENCHMARK(BM_Render640x480)->Unit(benchmark::kMillisecond)->UseRealTime();
 // rows are at the edge of reach, and a step's IK rarely works there).
 void BM_IkWarmStart(benchmark::State& state) {
   const ortamp::SceneConfig& s = scene();
-  const double base_x = s.base.x_max_m - 0.02;
+  const ortamp::BasePose base{s.base.x_max_m - 0.02};
   ortamp::IkOptions opts;
   opts.max_restarts = 64;
   const ortamp::PandaIk cold(s.arm, s.gripper, opts);
@@ -87,7 +87,7 @@ void BM_IkWarmStart(benchmark::State& state) {
   for (double x = 0.85; x <= 1.15; x += 0.05)
     for (double y = -0.3; y <= 0.3; y += 0.1) {
       ortamp::GraspPose g{{x, y, s.shelf.board_top_z_m + s.object.grasp_height_m}, 0.0};
-      const ortamp::IkResult r = cold.solve(g, base_x, s.arm.q_home_rad);
+      const ortamp::IkResult r = cold.solve(g, base, s.arm.q_home_rad);
       if (!r.success) continue;
       g.tcp_world_m.x() -= 0.01;
       cases.emplace_back(g, r.q_rad);
@@ -96,7 +96,7 @@ void BM_IkWarmStart(benchmark::State& state) {
   int failed = 0;
   for (auto _ : state) {
     const auto& c = cases[i++ % cases.size()];
-    failed += !ik.solve(c.first, base_x, c.second).success;
+    failed += !ik.solve(c.first, base, c.second).success;
   }
   state.counters["failed"] = failed;
 }
