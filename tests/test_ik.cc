@@ -88,6 +88,23 @@ TEST(ArmKinematics, MountAndBaseOffset) {
   EXPECT_FALSE(kin.withinLimits(Joints{}));  // joint 4 must stay below -0.0698
 }
 
+// The base pose becomes a transform in one place: baseMotion, a slide along the rail (world x),
+// and the mount (panda_link0) is that motion applied to the mount with the base at zero, exactly.
+TEST(ArmKinematics, BaseMotionCarriesTheMount) {
+  const ArmKinematics kin(pandaArm(), gripper());
+  const Joints q{0.1, -0.3, 0.2, -1.8, 0.4, 1.6, -0.5};
+  for (double x : {-0.35, 0.0, 0.125, 0.4}) {
+    const Eigen::Isometry3d M = kin.baseMotion(BasePose{x});
+    EXPECT_TRUE(M.linear() == Eigen::Matrix3d::Identity());
+    EXPECT_TRUE(M.translation() == Eigen::Vector3d(x, 0, 0));
+    const Eigen::Isometry3d mount = kin.mountInWorld(BasePose{x});
+    const Eigen::Isometry3d at_zero = kin.mountInWorld(BasePose{});
+    EXPECT_TRUE(mount.linear() == at_zero.linear());
+    EXPECT_TRUE(mount.translation() == at_zero.translation() + Eigen::Vector3d(x, 0, 0));
+    EXPECT_TRUE(kin.linkPose({x, q}, 0).matrix() == mount.matrix());
+  }
+}
+
 TEST(PandaIk, FullPoseFromRandomSeeds) {
   const ArmConfig arm = pandaArm();
   // Random targets include configurations pressed against several joint limits at once, where
