@@ -37,6 +37,15 @@ std::string tableKey(const SceneConfig& s, const std::vector<double>& yaws) {
   return k.str();
 }
 
+// p carried back by the base's motion M, to where it was with the base at the rail's zero (the
+// table's frame). The rotation is applied only when the base turns, so while it does not, a
+// non-finite coordinate stays in its own component and each one is exactly p - translation.
+Eigen::Vector3d carryBack(const Eigen::Isometry3d& M, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d d = p - M.translation();
+  if (M.linear().isIdentity(0.0)) return d;
+  return M.linear().transpose() * d;
+}
+
 }  // namespace
 
 GraspSeedTable::GraspSeedTable(const SceneConfig& s, const std::vector<double>& yaws_rad)
@@ -78,7 +87,7 @@ GraspSeedTable::GraspSeedTable(const SceneConfig& s, const std::vector<double>& 
     ref.yaw_rad = yaw;
     const BasePose ref_base{s.base.x_max_m - 0.05};
     const IkResult r0 = root_ik.solve(ref, ref_base, s.arm.q_home_rad);
-    const Eigen::Vector3d ref_at_zero = kin_.baseMotion(ref_base).inverse() * ref.tcp_world_m;
+    const Eigen::Vector3d ref_at_zero = carryBack(kin_.baseMotion(ref_base), ref.tcp_world_m);
     const int root = cellIndex(ref_at_zero.x() - mount_x_m_, ref_at_zero.y() - mount_y_m_);
     const IkResult rr = root_ik.solve(target(root / ny_, root % ny_, yaw), BasePose{},
                                       r0.success ? r0.q_rad : s.arm.q_home_rad);
@@ -154,7 +163,7 @@ int GraspSeedTable::cellIndex(double dx_m, double dy_m) const {
 const ArmQ& GraspSeedTable::seed(size_t yaw_index, const BasePose& base, double x_m,
                                  double y_m) const {
   // The grasp carried back to the base at zero, where the table was built.
-  const Eigen::Vector3d at_zero = kin_.baseMotion(base).inverse() * Eigen::Vector3d(x_m, y_m, 0.0);
+  const Eigen::Vector3d at_zero = carryBack(kin_.baseMotion(base), Eigen::Vector3d(x_m, y_m, 0.0));
   return seeds_.at(yaw_index)[cellIndex(at_zero.x() - mount_x_m_, at_zero.y() - mount_y_m_)];
 }
 
