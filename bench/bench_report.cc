@@ -69,6 +69,16 @@ struct Cell {
   double successRate() const {
     return all.empty() ? 0.0 : static_cast<double>(ok.size()) / all.size();
   }
+  int certified() const {
+    int k = 0;
+    for (const EpisodeRecord* r : all) k += r->certificate == "certified";
+    return k;
+  }
+  int certifiedSuccesses() const {
+    int k = 0;
+    for (const EpisodeRecord* r : ok) k += r->certificate == "certified";
+    return k;
+  }
   // max_actions: M_a at this N.
   void summarise(int max_actions) {
     std::vector<double> plan, att, rel, paper;
@@ -128,6 +138,11 @@ void writeBenchReports(const BenchOptions& opt, const std::vector<EpisodeRecord>
           {"episodes", c.all.size()},
           {"successes", c.ok.size()},
           {"success_rate", c.successRate()},
+          // Over the instances whose certificate search found a replayed plan.
+          {"certified_episodes", c.certified()},
+          {"success_rate_certified",
+           c.certified() ? json(static_cast<double>(c.certifiedSuccesses()) / c.certified())
+                         : json(nullptr)},
           {"planning_time_ms",
            {{"mean", p.mean}, {"std", p.std}, {"median", p.median}, {"p90", p.p90}}},
           {"attempts", {{"mean", a.mean}, {"std", a.std}}},

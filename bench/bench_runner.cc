@@ -55,6 +55,7 @@ EpisodeRecord runEpisode(Env& env, Agent& agent, const Instance& inst, int n, in
   r.instance_seed = inst.seed;
   r.episode_seed = episodeSeed(inst.seed ^ static_cast<uint64_t>(index));
   r.instance = inst.objects;
+  r.certificate = inst.certificate.status;
   Observation obs = env.reset(inst, r.episode_seed);
   agent.reset(r.episode_seed);
   std::vector<std::string> codes;
@@ -251,7 +252,8 @@ std::string episodeToJsonLine(const EpisodeRecord& r) {
               {"last_cause", r.last_cause},
               {"error", r.error},
               {"steps", steps},
-              {"instance", objects}}
+              {"instance", objects},
+              {"certificate", r.certificate}}
       .dump();
 }
 
@@ -284,6 +286,7 @@ bool episodeFromJsonLine(const std::string& line, EpisodeRecord* r) {
       st.cause = s.at("cause").get<std::string>();
       r->steps.push_back(st);
     }
+    r->certificate = j.contains("certificate") ? j.at("certificate").get<std::string>() : "";
     r->instance.clear();
     for (const json& p : j.at("instance")) {
       if (!p.is_array() || p.size() != 2) return false;

@@ -17,7 +17,12 @@ seed=2023
 mkdir -p results/instances results/renders
 
 echo "== instance sets (seed $seed)" >&2
-$ortamp instances --objects 5,10,15 --count 50 --seed "$seed" --out results/instances
+# Screened by the real checks and certified by replayed plans (a few minutes); the summary lines
+# (candidates drawn, rejected, certified, unknown) are kept in results/instances/instances.log.
+$ortamp instances --objects 5,10,15 --count 50 --seed "$seed" --out results/instances \
+  2> >(tr '\r' '\n' | grep -v ' instances, ' > results/instances/instances.log.tmp)
+sleep 1
+mv results/instances/instances.log.tmp results/instances/instances.log
 # The sets kept in bench/instances are the ones every agent is compared on: they must be these.
 for n in 05 10 15; do
   cmp -s "results/instances/n$n.json" "bench/instances/n$n.json" ||

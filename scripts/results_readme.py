@@ -31,6 +31,31 @@ for agent, by_n in summary["agents"].items():
         attempt_rows.append(f"| {agent} | {n} | {paper} | {c['attempts']['mean']:.2f} "
                             f"({c['attempts']['std']:.2f}) |")
 
+# Certificates of the kept sets, and what the screening rejected (instances.log).
+cert_rows = []
+log = {}
+log_path = os.path.join(root, "instances", "instances.log")
+if os.path.exists(log_path):
+    for line in open(log_path):
+        if "candidates drawn" in line:
+            n = line.split("]")[0].split("=")[1].strip()
+            log[n] = line.split("]", 1)[1].strip()
+for n in ("05", "10", "15"):
+    path = os.path.join(root, "instances", f"n{n}.json")
+    if not os.path.exists(path):
+        continue
+    insts = json.load(open(path))["instances"]
+    status = [i.get("certificate", {}).get("status", "") for i in insts]
+    k = status.count("certified")
+    oracle = summary["agents"].get("oracle", {}).get(str(int(n)), {})
+    rate = oracle.get("success_rate_certified")
+    cert_rows.append(f"| {int(n)} | {len(insts)} | {k} ({100 * k / len(insts):.0f} %) | "
+                     f"{status.count('unknown')} | 0 (rejected at generation) | "
+                     f"{'' if rate is None else f'{100 * rate:.0f} %'} | {log.get(str(int(n)), '')} |")
+certificates = ("| N | kept | certified | unknown | provably unsolvable | oracle on the certified "
+                "| screening (instances.log) |\n|---|---|---|---|---|---|---|\n" +
+                "\n".join(cert_rows))
+
 # The micro benchmarks' medians over repetitions, beside the targets of the issues.
 micro = {}
 for b in json.load(open(os.path.join(root, "bench_micro.json")))["benchmarks"]:
@@ -162,6 +187,17 @@ keyframe `home`, objects as free bodies resting on the board) and the robot's UR
 
 The same files are kept in `bench/instances/` (reproduce.sh checks they are byte-identical): these
 are the fixed instances every agent is compared on.
+
+Each candidate is drawn with `object.generation_gap_m` (0.03 m) between objects and to the side
+walls, then screened by the environment's own checks: its target must not be graspable at the
+start (every approach yaw, the base swept along the rail in 2 cm steps), and the relaxed test
+must not prove it unsolvable (the target still not graspable with every obstacle that can ever
+move removed); a rejected candidate is replaced by the next draw. Each kept instance is then
+certified by the `oracle`'s search run as an episode through the Env: the actions that grasped the
+target are stored with the episode seed (`ortamp play --instance bench/instances/nNN.json --index I
+--certificate` replays them), or the instance is "unknown" with what the search tried.
+
+{certificates}
 
 ## Renders — `results/renders/`
 

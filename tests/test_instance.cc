@@ -5,6 +5,7 @@
 
 #include "sim/errors.h"
 #include "sim/instance.h"
+#include "sim/instance_certificate.h"
 #include "sim/json_io.h"
 #include "tests/test_support.h"
 
@@ -33,11 +34,12 @@ TEST(Instance, GoldenValuesPinTheGeneratorAcrossMachines) {
   // Written out once from this generator. If this fails, the generator changed (or a platform
   // maps the draws differently) and every stored instance set would differ: bump the instance
   // format instead of editing these numbers.
-  const double golden[5][2] = {{1.0897921105470101, -0.19764009146468864},
-                               {0.97478724410127682, -0.17765767437413627},
-                               {0.9354780447634391, 0.21529778873877614},
-                               {0.94474532160065139, -0.27464640219666664},
-                               {1.0603758836473174, 0.10493567487762068}};
+  // (Rewritten once when object.generation_gap_m came in: the sets were regenerated then.)
+  const double golden[5][2] = {{1.0897921105470101, -0.18650543842442446},
+                               {0.97478724410127682, -0.16764879131080465},
+                               {0.9354780447634391, 0.20316833585208449},
+                               {0.88199948978888043, -0.28869030219046748},
+                               {1.0603758836473174, 0.099023805870430748}};
   const Instance a = generateInstance(defaultScene(), 5, 1);
   ASSERT_EQ(a.numObjects(), 5);
   for (int i = 0; i < 5; ++i) {
@@ -49,6 +51,8 @@ TEST(Instance, GoldenValuesPinTheGeneratorAcrossMachines) {
   EXPECT_EQ(instanceSeed(2023, 5, 0), 15073221048194103768ULL);
 }
 
+// The kept sets come from `ortamp instances` (screened and certified): their first instances are
+// drawn, screened and certified again here, certificates included (instance i depends on i alone).
 TEST(Instance, KeptSetsAreRegeneratedExactlyFromTheirSeed) {
   const SceneConfig scene = defaultScene();
   for (int n : {5, 10, 15}) {
@@ -56,9 +60,61 @@ TEST(Instance, KeptSetsAreRegeneratedExactlyFromTheirSeed) {
         std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/" + instanceSetFileName(n);
     const InstanceSet kept = readInstanceSetFile(scene, path);
     EXPECT_EQ(kept.instances.size(), 50u);
-    const InstanceSet fresh = generateInstanceSet(scene, n, 50, kept.seed);
-    EXPECT_EQ(instanceSetToJson(fresh), instanceSetToJson(kept)) << path;
+    const int count = n == 15 ? 2 : 3;
+    CertifiedSetStats stats;
+    const InstanceSet fresh = generateCertifiedSet(scene, n, count, kept.seed, {}, &stats);
+    for (int i = 0; i < count; ++i)
+      EXPECT_EQ(instanceToJson(fresh.instances[i]), instanceToJson(kept.instances[i]))
+          << path << " #" << i;
   }
+}
+
+// Screening: no kept target is graspable at the start at any base position of the sweep, and a
+// certified instance's actions replay to the target's grasp.
+TEST(Instance, KeptTargetsAreBlockedAndCertificatesReplay) {
+  const SceneConfig scene = defaultScene();
+  const InstanceSet kept = readInstanceSetFile(
+      scene, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/" + instanceSetFileName(5));
+  Env env(std::make_shared<const World>(scene, 5));
+  CertifyOptions options;
+  int replayed = 0;
+  for (int i = 0; i < 6; ++i) {
+    const Instance& inst = kept.instances[i];
+    EXPECT_EQ(screenInstance(env, inst, options), Screening::kAccepted) << i;
+    if (!inst.certificate.certified()) continue;
+    env.reset(inst, inst.certificate.episode_seed);
+    bool grasped = false;
+    for (const auto& v : inst.certificate.actions) {
+      Action a;
+      a.object = static_cast<int>(v[0]);
+      a.base = {v[1], v[2]};
+      a.place = {v[3], v[4]};
+      grasped = env.step(a).terminated;
+    }
+    EXPECT_TRUE(grasped) << i;
+    ++replayed;
+  }
+  EXPECT_GE(replayed, 5);
+}
+
+// The relaxed test proves a hand-made instance unsolvable: the target against the side wall
+// closer than a finger fits, no obstacle to blame.
+TEST(Instance, RelaxedTestProvesAWallLockedTargetUnsolvable) {
+  const SceneConfig scene = defaultScene();
+  const double r = scene.object.radius_m;
+  Instance inst;
+  inst.objects = {{scene.workspaceXMin() + 0.2, scene.workspaceYMax() - r - 0.011},
+                  {scene.workspaceXMin() + 0.1, -0.2}};
+  Env env(std::make_shared<const World>(scene, 2));
+  const Observation o = env.reset(inst, 1);
+  RelocationSearchOptions opt;
+  opt.base_step_m = 0.02;
+  RelocationSearch search(scene, opt);
+  EXPECT_FALSE(search.graspBase(*o.query, inst.objects, 0).has_value());
+  EXPECT_TRUE(search.provablyUnsolvable(*o.query, inst.objects));
+  // With the target in the open, not.
+  inst.objects[0] = {scene.workspaceXMin() + 0.2, 0.0};
+  EXPECT_FALSE(search.provablyUnsolvable(*o.query, inst.objects));
 }
 
 TEST(Instance, ObjectsAreInsideTheWorkspaceAndApartByTheClearance) {
@@ -88,8 +144,9 @@ TEST(Instance, TargetIsBlockedByDefaultAndFreeWhenAllowed) {
   int graspable = 0;
   for (uint64_t seed = 0; seed < 100; ++seed)
     graspable += graspableByCorridor(scene, generateInstance(scene, 5, seed, any).objects, 0);
-  // Seeded, so exact: 67 of 100 sparse uniform instances leave the target free.
-  EXPECT_EQ(graspable, 67);
+  // Seeded, so exact: 79 of 100 sparse uniform instances leave the target free (by the
+  // corridor proxy; the kept sets decide by the real checks, see below).
+  EXPECT_EQ(graspable, 79);
 }
 
 TEST(Instance, CorridorTestAgainstHandPlacedCases) {
@@ -148,7 +205,7 @@ TEST(Instance, BadInputIsAOneLineUserError) {
   GeneratorOptions few;
   few.max_attempts = 1;
   few.max_tries_per_object = 1;
-  expectUserError([&] { generateInstance(scene, 30, 5, few); }, "within 1 attempts");
+  expectUserError([&] { generateInstance(scene, 20, 5, few); }, "within 1 attempts");
 }
 
 }  // namespace

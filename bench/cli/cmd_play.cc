@@ -146,6 +146,7 @@ Runner addPlayCommand(CLI::App& app) {
     SceneOption scene;
     std::string actions, trajectory, journal, agent;
     uint64_t episode_seed = 0;
+    bool certificate = false;
   };
   auto o = std::make_shared<Opts>();
   o->source.addOptions(app);
@@ -158,6 +159,8 @@ Runner addPlayCommand(CLI::App& app) {
   app.add_option("--episode-seed", o->episode_seed, "seed of the planners (default 0)")
       ->check(seedValue());
   app.add_option("--trajectory", o->trajectory, "write every accepted motion as JSON");
+  app.add_flag("--certificate", o->certificate,
+               "replay the instance's certificate (its actions and episode seed)");
   return [o] {
     if (!o->trajectory.empty()) checkOutputFile(o->trajectory, "--trajectory", "");
     const bool from_journal = !o->journal.empty();
@@ -193,8 +196,26 @@ Runner addPlayCommand(CLI::App& app) {
       }
       recorded = e.record.steps;
       episode_seed = e.record.episode_seed;
+    } else if (o->certificate) {
+      if (!o->actions.empty()) throw UserError("--certificate brings its own actions");
+      scene = o->scene.load();
+      inst = o->source.load(scene);
+      if (!inst.certificate.certified())
+        throw UserError(
+            "the instance has no certified plan (certificate: " +
+            (inst.certificate.status.empty() ? std::string("none") : inst.certificate.status) +
+            ")");
+      for (const auto& v : inst.certificate.actions) {
+        Action a;
+        a.object = static_cast<int>(v[0]);
+        a.base = {v[1], v[2]};
+        a.place = {v[3], v[4]};
+        actions.push_back(a);
+      }
+      episode_seed = inst.certificate.episode_seed;
     } else {
-      if (o->actions.empty()) throw UserError("give --actions FILE, or --journal FILE");
+      if (o->actions.empty())
+        throw UserError("give --actions FILE, --certificate, or --journal FILE");
       if (!o->agent.empty()) throw UserError("--agent applies with --journal only");
       scene = o->scene.load();
       inst = o->source.load(scene);
@@ -205,7 +226,8 @@ Runner addPlayCommand(CLI::App& app) {
     const ArmKinematics kin(scene.arm, scene.gripper);
     env.setRecordMotions(!o->trajectory.empty());
     env.reset(inst, episode_seed);
-    const std::string source = from_journal ? o->journal : o->actions;
+    const std::string source =
+        from_journal ? o->journal : (o->certificate ? std::string("the certificate") : o->actions);
     json segments = json::array();
     for (size_t k = 0; k < actions.size(); ++k) {
       if (env.done())
