@@ -85,43 +85,43 @@
         </body>
       </body>
     </body>
-    <body name="object_0" pos="1.09942121 0.208682651 0.51">
+    <body name="object_0" pos="0.98482995 0.334032844 0.51">
       <freejoint name="object_0_free"/>
       <geom name="object_0" type="cylinder" contype="2" conaffinity="3" rgba="0.850000024 0.119999997 0.100000001 1" size="0.035 0.06"/>
     </body>
-    <body name="object_1" pos="0.907265026 0.144989554 0.51">
+    <body name="object_1" pos="0.993795665 -0.278621053 0.51">
       <freejoint name="object_1_free"/>
       <geom name="object_1" type="cylinder" contype="2" conaffinity="3" rgba="0.150000006 0.349999994 0.850000024 1" size="0.035 0.06"/>
     </body>
-    <body name="object_2" pos="1.12427562 0.0647725666 0.51">
+    <body name="object_2" pos="0.979636598 0.0386637647 0.51">
       <freejoint name="object_2_free"/>
       <geom name="object_2" type="cylinder" contype="2" conaffinity="3" rgba="0.150000006 0.349999994 0.850000024 1" size="0.035 0.06"/>
     </body>
-    <body name="object_3" pos="1.05063666 0.131340911 0.51">
+    <body name="object_3" pos="0.96747084 0.145257017 0.51">
       <freejoint name="object_3_free"/>
       <geom name="object_3" type="cylinder" contype="2" conaffinity="3" rgba="0.150000006 0.349999994 0.850000024 1" size="0.035 0.06"/>
     </body>
-    <body name="object_4" pos="1.07977235 -0.274076713 0.51">
+    <body name="object_4" pos="0.898125553 -0.312642345 0.51">
       <freejoint name="object_4_free"/>
       <geom name="object_4" type="cylinder" contype="2" conaffinity="3" rgba="0.150000006 0.349999994 0.850000024 1" size="0.035 0.06"/>
     </body>
-    <body name="object_5" pos="0.881265081 -0.108295275 0.51">
+    <body name="object_5" pos="1.15185443 0.0568162646 0.51">
       <freejoint name="object_5_free"/>
       <geom name="object_5" type="cylinder" contype="2" conaffinity="3" rgba="0.150000006 0.349999994 0.850000024 1" size="0.035 0.06"/>
     </body>
-    <body name="object_6" pos="0.847897923 0.34862643 0.51">
+    <body name="object_6" pos="0.972209742 -0.0735479351 0.51">
       <freejoint name="object_6_free"/>
       <geom name="object_6" type="cylinder" contype="2" conaffinity="3" rgba="0.150000006 0.349999994 0.850000024 1" size="0.035 0.06"/>
     </body>
-    <body name="object_7" pos="1.11730146 0.307086546 0.51">
+    <body name="object_7" pos="0.863711815 0.113385143 0.51">
       <freejoint name="object_7_free"/>
       <geom name="object_7" type="cylinder" contype="2" conaffinity="3" rgba="0.150000006 0.349999994 0.850000024 1" size="0.035 0.06"/>
     </body>
-    <body name="object_8" pos="1.01744778 -0.175137167 0.51">
+    <body name="object_8" pos="1.11995541 -0.121958844 0.51">
       <freejoint name="object_8_free"/>
       <geom name="object_8" type="cylinder" contype="2" conaffinity="3" rgba="0.150000006 0.349999994 0.850000024 1" size="0.035 0.06"/>
     </body>
-    <body name="object_9" pos="0.875596781 0.0592622262 0.51">
+    <body name="object_9" pos="0.854006634 0.286354871 0.51">
       <freejoint name="object_9_free"/>
       <geom name="object_9" type="cylinder" contype="2" conaffinity="3" rgba="0.150000006 0.349999994 0.850000024 1" size="0.035 0.06"/>
     </body>
@@ -135,6 +135,6 @@
     <exclude body1="panda_link5" body2="panda_link7"/>
   </contact>
   <keyframe>
-    <key name="home" qpos="0.05 -2.229 1.648 1.217 -2.972 2.799 2.387 -0.811 0.04 0.04  1.09942121 0.208682651 0.51 1 0 0 0  0.907265026 0.144989554 0.51 1 0 0 0  1.12427562 0.0647725666 0.51 1 0 0 0  1.05063666 0.131340911 0.51 1 0 0 0  1.07977235 -0.274076713 0.51 1 0 0 0  0.881265081 -0.108295275 0.51 1 0 0 0  0.847897923 0.34862643 0.51 1 0 0 0  1.11730146 0.307086546 0.51 1 0 0 0  1.01744778 -0.175137167 0.51 1 0 0 0  0.875596781 0.0592622262 0.51 1 0 0 0"/>
+    <key name="home" qpos="0.05 -2.229 1.648 1.217 -2.972 2.799 2.387 -0.811 0.04 0.04  0.98482995 0.334032844 0.51 1 0 0 0  0.993795665 -0.278621053 0.51 1 0 0 0  0.979636598 0.0386637647 0.51 1 0 0 0  0.96747084 0.145257017 0.51 1 0 0 0  0.898125553 -0.312642345 0.51 1 0 0 0  1.15185443 0.0568162646 0.51 1 0 0 0  0.972209742 -0.0735479351 0.51 1 0 0 0  0.863711815 0.113385143 0.51 1 0 0 0  1.11995541 -0.121958844 0.51 1 0 0 0  0.854006634 0.286354871 0.51 1 0 0 0"/>
   </keyframe>
 </mujoco>
