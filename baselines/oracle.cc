@@ -4,10 +4,11 @@
 // board, the relaxed test as a proof of unsolvability) and plays the first step of the shortest
 // plan. A step that fails although the search said it would pass (RRT-Connect ran out with that
 // step's seed) is searched and played again: the next step has another seed. With no plan it
-// plays the target's grasp from the front of the rail, which fails honestly; there is no
-// fallback to another agent. Within its budget the plans are the shortest the search finds, so
-// its relocation counts bound the learned agents' from above only where the search was
-// exhaustive (see the README).
+// plays the target's grasp from the front of the rail, which fails honestly, and does not search
+// that board again; there is no fallback to another agent. What its numbers mean: every success
+// is a plan the environment executed, so its success rate is a floor on what is solvable (the
+// search is complete only within its candidate rules, sim/relocation_search.h); its relocation
+// counts are the fewest its iterative deepening found, not a proven minimum.
 #include <cmath>
 #include <memory>
 
@@ -28,7 +29,10 @@ class OracleAgent : public Agent {
         max_branch_(declareParam("max_branch", 6, "obstacles tried per search node")) {}
 
   std::string name() const override { return "oracle"; }
-  void reset(uint64_t /*seed*/) override { search_.reset(); }
+  void reset(uint64_t /*seed*/) override {
+    search_.reset();
+    unsolved_board_.clear();
+  }
 
   Action act(const Observation& o) override {
     if (!o.query) throw UserError("oracle needs the environment's feasibility query");
@@ -40,10 +44,19 @@ class OracleAgent : public Agent {
       opt.max_branch = static_cast<int>(max_branch_);
       search_ = std::make_unique<RelocationSearch>(o.query->scene(), opt);
     }
+    // The front of the rail, where a grasp of the target is likeliest: the action played
+    // without a plan (it fails, honestly).
+    const Action no_plan = graspTargetAction(o, search_->bases().front());
+    const std::vector<ObjectXY> board = objectsById(o);
+    // A failed step leaves the board as it was: a board the search found nothing for is not
+    // searched again (the same search would find nothing again, at the same cost).
+    if (board == unsolved_board_) return no_plan;
     const RelocationPlan plan =
-        search_->solve(*o.query, objectsById(o), o.max_actions - o.actions_taken - 1);
-    if (plan.status != SearchStatus::kFound || plan.steps.empty())
-      return graspTargetAction(o, o.base_command_max_m);
+        search_->solve(*o.query, board, o.max_actions - o.actions_taken - 1);
+    if (plan.status != SearchStatus::kFound || plan.steps.empty()) {
+      unsolved_board_ = board;
+      return no_plan;
+    }
     const RelocationStep& s = plan.steps.front();
     if (s.object == 0) return graspTargetAction(o, s.grasp_base_x_m);
     return relocationAction(o, s.object, s.spot, s.grasp_base_x_m, s.place_base_x_m);
@@ -55,6 +68,7 @@ class OracleAgent : public Agent {
   double& spots_per_obstacle_;
   double& max_branch_;
   std::unique_ptr<RelocationSearch> search_;
+  std::vector<ObjectXY> unsolved_board_;  // the last board the search found no plan for
 };
 
 }  // namespace

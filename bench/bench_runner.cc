@@ -1,5 +1,7 @@
 #include "bench/bench_runner.h"
 
+#include "sim/instance_certificate.h"
+
 #include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -338,7 +340,10 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
   json max_actions = json::object();  // M_a per N, for the paper's count of attempts
   for (int n : opt.objects) {
     if (opt.fresh) {
-      sets[n] = generateInstanceSet(scene, n, opt.episodes, opt.seed);
+      // The same kind as the kept sets: screened by the real checks and certified.
+      std::fprintf(stderr, "generating %d certified instances for N = %d from seed %llu\n",
+                   opt.episodes, n, static_cast<unsigned long long>(opt.seed));
+      sets[n] = generateCertifiedSet(scene, n, opt.episodes, opt.seed, {}, nullptr);
     } else {
       sets[n] = readInstanceSetFile(scene, dir + "/" + instanceSetFileName(n));
       if (static_cast<int>(sets[n].instances.size()) < opt.episodes)

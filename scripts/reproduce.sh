@@ -20,9 +20,13 @@ echo "== instance sets (seed $seed)" >&2
 # Screened by the real checks and certified by replayed plans (a few minutes); the summary lines
 # (candidates drawn, rejected, certified, unknown) are kept in results/instances/instances.log.
 $ortamp instances --objects 5,10,15 --count 50 --seed "$seed" --out results/instances \
-  2> >(tr '\r' '\n' | grep -v ' instances, ' > results/instances/instances.log.tmp)
-sleep 1
+  2> results/instances/instances.stderr.tmp ||
+  { cat results/instances/instances.stderr.tmp >&2; exit 1; }
+tr '\r' '\n' < results/instances/instances.stderr.tmp | grep -E 'candidates drawn|^wrote' \
+  > results/instances/instances.log.tmp
+rm results/instances/instances.stderr.tmp
 mv results/instances/instances.log.tmp results/instances/instances.log
+cat results/instances/instances.log >&2
 # The sets kept in bench/instances are the ones every agent is compared on: they must be these.
 for n in 05 10 15; do
   cmp -s "results/instances/n$n.json" "bench/instances/n$n.json" ||

@@ -143,8 +143,8 @@ Planning time of successful episodes, median and 90th percentile (ms), from `sum
 our `vfh_plus`. Our instances are harder than the paper's: the target is never graspable at the
 start, the gripper is a Robotiq 2F-85 (knuckles 149 mm wide at full opening), the base at its
 nominal pose reaches only part of the board (see the calibration below), and every motion is
-checked with IK, collision and planning; the oracle row shows how many of them are solvable at all
-within its search budget.
+checked with IK, collision and planning; the oracle row is a floor on how many of them are
+solvable (every success is a plan the environment executed), not a ceiling.
 
 ![planning time](bench/planning_time.png)
 ![attempts](bench/attempts.png)

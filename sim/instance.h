@@ -43,7 +43,9 @@ struct Certificate {
 struct Instance {
   std::vector<ObjectXY> objects;  // world frame, on the board; [0] is the target
   uint64_t seed = 0;              // the seed it was generated from (0 when hand-made)
-  int attempts = 0;               // rejection-sampling attempts the generator needed
+  // Geometric draws: the rejection-sampling attempts the generator needed; screened sets
+  // (sim/instance_certificate.h): the candidates drawn for this index.
+  int attempts = 0;
   Certificate certificate;
   int numObjects() const { return static_cast<int>(objects.size()); }
 };

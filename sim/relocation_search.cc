@@ -184,7 +184,7 @@ RelocationPlan RelocationSearch::solve(FeasibilityQuery& query,
   }
   char note[160];
   std::snprintf(note, sizeof note, "no plan within %d relocations (%s, %zu boards explored)",
-                depth_limit, budgetLeft(query) ? "searched exhaustively" : "query budget spent",
+                depth_limit, budgetLeft(query) ? "every candidate tried" : "query budget spent",
                 explored_.size());
   return finish(SearchStatus::kNotFound, note);
 }

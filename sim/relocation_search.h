@@ -6,8 +6,14 @@
 // Before searching it runs the relaxed test, a proof of unsolvability: removing objects only
 // removes collisions, so an obstacle that cannot be grasped even with every other removable
 // obstacle gone can never move, and if the target is not graspable with only those obstacles on
-// the board (at any base position), no plan exists. The removed objects are parked far off the
-// board, where they meet nothing.
+// the board (at any base position of the sweep), no plan exists. The removed objects are parked
+// far off the board, where they meet nothing. (A proof up to the sweep's step, and up to the
+// planners: a grasp RRT-Connect misses with one seed may pass with another.)
+//
+// The search is complete only within its own candidate rules: per board the obstacles in the
+// target's way (then those in theirs), at most max_branch of them, and per obstacle the first
+// spots_per_obstacle placements that pass, from spots off the target's way. "Not found" with
+// every candidate tried is no proof.
 //
 // Used by the `oracle` agent (one search per step, playing the plan's first step) and by the
 // instance certificates (sim/instance_certificate.h).

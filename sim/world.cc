@@ -249,11 +249,6 @@ double World::clearance(mjData* d, double margin_m, double tolerance_m,
   return scanPairs(d, margin_m, margin_m, tolerance_m, nullptr, closest_pair);
 }
 
-double World::clearance(mjData* d, double margin_m, double exact_within_m, double tolerance_m,
-                        std::string* closest_pair) const {
-  return scanPairs(d, margin_m, exact_within_m, tolerance_m, nullptr, closest_pair);
-}
-
 double World::scanPairs(mjData* d, double cap_m, double exact_within_m, double tolerance_m,
                         double* groups, std::string* closest_pair) const {
   updatePoses(d);

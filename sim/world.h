@@ -83,12 +83,6 @@ class World {
   // when it is below the margin.
   double clearance(mjData* d, double margin_m, double tolerance_m,
                    std::string* closest_pair = nullptr) const;
-  // The same with the exact distance only for pairs within exact_within_m (<= margin_m); pairs
-  // farther apart count with a lower bound from their bounding volumes (spheres, sphere against
-  // box), which never runs the narrow phase. Still a lower bound on the true clearance (capped
-  // at margin_m), and exact below exact_within_m.
-  double clearance(mjData* d, double margin_m, double exact_within_m, double tolerance_m,
-                   std::string* closest_pair = nullptr) const;
 
   // An upper bound on how far any point of the robot, or of a held object, moves relative to any
   // other body (shelf, objects, another robot link) along the straight line from a to b in

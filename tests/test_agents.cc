@@ -131,14 +131,23 @@ TEST_F(KeptSetN5, TheRandomAgentsSeedChangesItsActions) {
 }
 
 TEST_F(KeptSetN5, TheOracleNeedsNoMoreRelocationsThanTheBaseline) {
-  // Instance 4: both relocate one obstacle. Instance 10: vfh_plus, its base held at the nominal
-  // pose, fails within M_a; the oracle (the base also further forward) needs one relocation.
-  // Instance 3 is out of reach for both.
-  EXPECT_EQ(relocations("vfh_plus", 4, 0), 1);
-  EXPECT_EQ(relocations("oracle", 4, 0), 1);
-  EXPECT_EQ(relocations("vfh_plus", 10, 0), -1);
-  EXPECT_EQ(relocations("oracle", 10, 0), 1);
-  EXPECT_EQ(relocations("oracle", 3, 0), -1);
+  // On the first twelve kept instances: the oracle solves every certified one, never with more
+  // actions than vfh_plus where vfh_plus succeeds, and solves some that vfh_plus (its base held
+  // at the nominal pose) does not.
+  int only_oracle = 0, certified = 0;
+  for (int i = 0; i < 12; ++i) {
+    const int oracle = relocations("oracle", i, 0), vfh = relocations("vfh_plus", i, 0);
+    if (set_.instances[i].certificate.certified()) {
+      ++certified;
+      EXPECT_GE(oracle, 0) << "certified instance " << i;
+    }
+    if (vfh >= 0) {
+      EXPECT_LE(oracle, vfh) << "instance " << i;
+    }
+    only_oracle += vfh < 0 && oracle >= 0;
+  }
+  EXPECT_GE(certified, 10);
+  EXPECT_GE(only_oracle, 3);
 }
 
 INSTANTIATE_TEST_SUITE_P(Registry, AgentConformance, ::testing::ValuesIn(registeredNames()),

@@ -164,6 +164,24 @@ TEST(Instance, CorridorTestAgainstHandPlacedCases) {
   EXPECT_TRUE(graspableByCorridor(scene, {{front + 0.3, 0.0}, {front + 0.2, 0.0}}, 1));
 }
 
+TEST(Instance, CertificateRoundTripsThroughJson) {
+  const SceneConfig scene = defaultScene();
+  Instance inst;
+  inst.objects = {{1.0, 0.0}, {0.9, 0.1}};
+  inst.certificate.status = "certified";
+  inst.certificate.episode_seed = 18446744073709551615ULL;
+  inst.certificate.actions = {{1, 0.25, -0.5, 0.125, -1}, {0, 0.75, 0.75, 0, 0}};
+  inst.certificate.note = "1 relocations";
+  const Instance back = instanceFromJsonText(scene, instanceToJson(inst), "case");
+  EXPECT_EQ(back.certificate.status, "certified");
+  EXPECT_EQ(back.certificate.episode_seed, inst.certificate.episode_seed);
+  EXPECT_EQ(back.certificate.actions, inst.certificate.actions);
+  EXPECT_EQ(back.certificate.note, inst.certificate.note);
+  // No certificate: none written, none read.
+  inst.certificate = {};
+  EXPECT_EQ(instanceToJson(inst).find("certificate"), std::string::npos);
+}
+
 TEST(Instance, JsonRoundTripIsExact) {
   const SceneConfig scene = defaultScene();
   const Instance a = generateInstance(scene, 10, 99);
@@ -196,6 +214,20 @@ TEST(Instance, BadInputIsAOneLineUserError) {
               "overlaps object 0");
   expectError("{\"num_objects\": 3, \"objects\": [{\"x\": 1.0, \"y\": 0}]}",
               "'num_objects' says 3");
+  // Certificates.
+  const std::string one = "{\"objects\": [{\"x\": 1.0, \"y\": 0}], \"certificate\": ";
+  expectError(one + "3}", "'certificate' must be an object");
+  expectError(one + "{}}", "the certificate needs a 'status'");
+  expectError(one + "{\"status\": \"maybe\"}}", "certificate status 'maybe'");
+  expectError(one + "{\"status\": \"certified\"}}", "a certified instance needs its actions");
+  expectError(one + "{\"status\": \"certified\", \"episode_seed\": -1, \"actions\": []}}",
+              "'episode_seed' must be an integer");
+  expectError(one + "{\"status\": \"certified\", \"actions\": [[0, 0, 0]]}}",
+              "[object, base, base, x, y]");
+  expectError(one + "{\"status\": \"certified\", \"actions\": [[3, 0, 0, 0, 0]]}}",
+              "names object 3");
+  expectError(one + "{\"status\": \"certified\", \"actions\": [[0, \"a\", 0, 0, 0]]}}",
+              "holds a non-number");
   using testing_support::expectUserError;
   expectUserError([&] { readInstanceFile(scene, "/nonexistent/instance.json"); },
                   "/nonexistent/instance.json: cannot open file");
