@@ -77,7 +77,7 @@ struct EpisodeRecord {
   std::string error;               // an exception or invalid action from the agent, if any
   std::vector<StepRecord> steps;   // every action and its outcome
   std::vector<ObjectXY> instance;  // the instance's objects (target first), for replay
-  std::string certificate;         // the instance's certificate status ("certified", "unknown", "")
+  std::string certificate;         // the instance's certificate status ("certified", "uncertified", "")
 };
 
 // The journal's first line: what the run was made from. --resume refuses a journal whose header

@@ -50,9 +50,9 @@ for n in ("05", "10", "15"):
     oracle = summary["agents"].get("oracle", {}).get(str(int(n)), {})
     rate = oracle.get("success_rate_certified")
     cert_rows.append(f"| {int(n)} | {len(insts)} | {k} ({100 * k / len(insts):.0f} %) | "
-                     f"{status.count('unknown')} | 0 (rejected at generation) | "
+                     f"{status.count('uncertified')} | 0 (rejected at generation) | "
                      f"{'' if rate is None else f'{100 * rate:.0f} %'} | {log.get(str(int(n)), '')} |")
-certificates = ("| N | kept | certified | unknown | provably unsolvable | oracle on the certified "
+certificates = ("| N | kept | certified | uncertified (unknown) | provably unsolvable | oracle on the certified "
                 "| screening (instances.log) |\n|---|---|---|---|---|---|---|\n" +
                 "\n".join(cert_rows))
 
@@ -195,7 +195,7 @@ must not prove it unsolvable (the target still not graspable with every obstacle
 move removed); a rejected candidate is replaced by the next draw. Each kept instance is then
 certified by the `oracle`'s search run as an episode through the Env: the actions that grasped the
 target are stored with the episode seed (`ortamp play --instance bench/instances/nNN.json --index I
---certificate` replays them), or the instance is "unknown" with what the search tried.
+--certificate` replays them), or the instance is "uncertified" with what the search tried.
 
 {certificates}
 

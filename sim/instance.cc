@@ -184,9 +184,9 @@ Certificate certificateFromJson(const json& j, int num_objects, const std::strin
   if (!j.contains("status") || !j.at("status").is_string())
     throw UserError(where + ": the certificate needs a 'status'");
   c.status = j.at("status").get<std::string>();
-  if (c.status != "certified" && c.status != "unknown")
+  if (c.status != "certified" && c.status != "uncertified")
     throw UserError(where + ": certificate status '" + c.status +
-                    "' is not 'certified' or 'unknown'");
+                    "' is not 'certified' or 'uncertified'");
   if (j.contains("episode_seed")) {
     if (!j.at("episode_seed").is_number_unsigned())
       throw UserError(where + ": certificate 'episode_seed' must be an integer from 0 to 2^64 - 1");

@@ -30,9 +30,9 @@ struct ObjectXY {
 
 // What the certificate search found for an instance (sim/instance_certificate.h): a plan
 // replayed through the Env that grasps the target ("certified": the actions and the episode
-// seed that replay it, `ortamp play --certificate`), or "unknown" with what the search tried.
+// seed that replay it, `ortamp play --certificate`), or "uncertified" with what the search tried.
 struct Certificate {
-  std::string status;  // "certified", "unknown"; empty: none computed
+  std::string status;  // "certified", "uncertified"; empty: none computed
   uint64_t episode_seed = 0;
   // Each action's values: object number, a_c1 (grasp base, place base), a_c2 (x, y).
   std::vector<std::array<double, 5>> actions;

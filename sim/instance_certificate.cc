@@ -31,7 +31,7 @@ Certificate certifyInstance(Env& env, const Instance& instance, const CertifyOpt
     const RelocationPlan plan =
         search.solve(*o.query, objectsById(o), o.max_actions - o.actions_taken - 1);
     if (plan.status != SearchStatus::kFound) {
-      c.status = "unknown";
+      c.status = "uncertified";
       c.note = plan.note;
       c.actions.clear();
       return c;
@@ -52,7 +52,7 @@ Certificate certifyInstance(Env& env, const Instance& instance, const CertifyOpt
     }
     o = r.observation;
   }
-  c.status = "unknown";
+  c.status = "uncertified";
   c.note = "the plans' steps failed until the action limit";
   c.actions.clear();
   return c;
@@ -90,7 +90,7 @@ InstanceSet generateCertifiedSet(const SceneConfig& scene, int num_objects, int 
       }
       inst.attempts = k + 1;
       inst.certificate = certifyInstance(env, inst, options);
-      ++(inst.certificate.certified() ? st.certified : st.unknown);
+      ++(inst.certificate.certified() ? st.certified : st.uncertified);
       set.instances.push_back(inst);
       accepted = true;
       if (progress) progress(i, set.instances.back());

@@ -7,7 +7,7 @@
 // candidate is replaced by the next draw. Certification: the search is run as an episode in the
 // Env (search, play the plan's first step, search again from what happened) with a fixed episode
 // seed; when the target is grasped the actions are the certificate, which `ortamp play
-// --certificate` replays exactly. Otherwise the instance is "unknown", with what was tried.
+// --certificate` replays exactly. Otherwise the instance is "uncertified", with what was tried.
 //
 // Thread rules: the functions build their own Env; call them from any thread.
 #pragma once
@@ -41,7 +41,7 @@ struct CertifiedSetStats {
   int graspable_at_start = 0;  // rejected: the target was graspable at once
   int unsolvable = 0;          // rejected: the relaxed test proved them unsolvable
   int certified = 0;
-  int unknown = 0;
+  int uncertified = 0;
 };
 
 // `count` screened and certified instances for N objects; progress(i, instance) after each.

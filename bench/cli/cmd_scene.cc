@@ -67,9 +67,10 @@ Runner addInstancesCommand(CLI::App& app) {
               });
           std::fprintf(stderr,
                        "\n[N = %d] %d candidates drawn: %d graspable at the start, %d provably "
-                       "unsolvable (rejected); kept %d: %d certified, %d unknown\n",
+                       "unsolvable (rejected); kept %d: %d certified, %d uncertified (solvability "
+                       "unknown)\n",
                        n, st.drawn, st.graspable_at_start, st.unsolvable, o->count, st.certified,
-                       st.unknown);
+                       st.uncertified);
         }
       } catch (const UserError& e) {
         throw UserError(std::string(e.what()) + " (--objects " + std::to_string(n) + " --seed " +
