@@ -4,8 +4,8 @@
 // board, the relaxed test as a proof of unsolvability) and plays the first step of the shortest
 // plan. A step that fails although the search said it would pass (RRT-Connect ran out with that
 // step's seed) is searched and played again: the next step has another seed. With no plan it
-// plays the target's grasp from the front of the rail, which fails honestly, and does not search
-// that board again; there is no fallback to another agent. What its numbers mean: every success
+// plays the target's grasp from the front of the rail, which fails honestly, and searches again
+// at the next act; there is no fallback to another agent. What its numbers mean: every success
 // is a plan the environment executed, so its success rate is a floor on what is solvable (the
 // search is complete only within its candidate rules, sim/relocation_search.h); its relocation
 // counts are the fewest its iterative deepening found, not a proven minimum.
@@ -29,10 +29,7 @@ class OracleAgent : public Agent {
         max_branch_(declareParam("max_branch", 6, "obstacles tried per search node")) {}
 
   std::string name() const override { return "oracle"; }
-  void reset(uint64_t /*seed*/) override {
-    search_.reset();
-    unsolved_board_.clear();
-  }
+  void reset(uint64_t /*seed*/) override { search_.reset(); }
 
   Action act(const Observation& o) override {
     if (!o.query) throw UserError("oracle needs the environment's feasibility query");
@@ -47,16 +44,12 @@ class OracleAgent : public Agent {
     // The front of the rail, where a grasp of the target is likeliest: the action played
     // without a plan (it fails, honestly).
     const Action no_plan = graspTargetAction(o, search_->bases().front());
-    const std::vector<ObjectXY> board = objectsById(o);
-    // A failed step leaves the board as it was: a board the search found nothing for is not
-    // searched again (the same search would find nothing again, at the same cost).
-    if (board == unsolved_board_) return no_plan;
+    // Searched again after every step, a failed one too: the queries take the next step's
+    // seed, and a plan RRT-Connect missed with one seed may be found with another (skipping
+    // boards already found unsolved cost 2 and 4 points of success at N = 10 and 15).
     const RelocationPlan plan =
-        search_->solve(*o.query, board, o.max_actions - o.actions_taken - 1);
-    if (plan.status != SearchStatus::kFound || plan.steps.empty()) {
-      unsolved_board_ = board;
-      return no_plan;
-    }
+        search_->solve(*o.query, objectsById(o), o.max_actions - o.actions_taken - 1);
+    if (plan.status != SearchStatus::kFound || plan.steps.empty()) return no_plan;
     const RelocationStep& s = plan.steps.front();
     if (s.object == 0) return graspTargetAction(o, s.grasp_base_x_m);
     return relocationAction(o, s.object, s.spot, s.grasp_base_x_m, s.place_base_x_m);
@@ -68,7 +61,6 @@ class OracleAgent : public Agent {
   double& spots_per_obstacle_;
   double& max_branch_;
   std::unique_ptr<RelocationSearch> search_;
-  std::vector<ObjectXY> unsolved_board_;  // the last board the search found no plan for
 };
 
 }  // namespace
