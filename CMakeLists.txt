@@ -78,10 +78,14 @@ target_include_directories(ortamp_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # ---- agents/ and baselines/: one source file per agent, registered by ORTAMP_REGISTER_AGENT.
 # An OBJECT library, so the static registrations are never dropped by the linker.
-file(GLOB ORTAMP_AGENT_SOURCES CONFIGURE_DEPENDS agents/*.cc baselines/*.cc)
+# The learned agents and their shared training code (agents/learning/) are the only LibTorch users.
+file(GLOB ORTAMP_AGENT_SOURCES CONFIGURE_DEPENDS agents/*.cc agents/learning/*.cc baselines/*.cc)
 add_library(ortamp_agents OBJECT ${ORTAMP_AGENT_SOURCES})
 ortamp_target_defaults(ortamp_agents)
-target_link_libraries(ortamp_agents PUBLIC ortamp_sim)
+target_include_directories(ortamp_agents SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+target_compile_definitions(ortamp_agents PRIVATE ORTAMP_AGENTS_DIR="${PROJECT_SOURCE_DIR}/agents"
+  ORTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(ortamp_agents PUBLIC ortamp_sim ${TORCH_LIBRARIES})
 
 # ---- bench/: the runner and its reports ----
 add_library(ortamp_bench STATIC bench/bench_runner.cc bench/bench_report.cc bench/snapshot.cc)
@@ -101,6 +105,7 @@ add_executable(ortamp
   bench/cli/cmd_render_episode.cc
   bench/cli/cmd_urdf.cc
   bench/cli/cmd_calibrate.cc
+  bench/cli/cmd_train.cc
 )
 ortamp_target_defaults(ortamp)
 target_link_libraries(ortamp PRIVATE ortamp_bench ortamp_agents CLI11::CLI11)
@@ -135,6 +140,7 @@ ortamp_test(test_env)
 ortamp_test(test_agents ortamp_bench ortamp_agents)
 ortamp_test(test_bench ortamp_bench ortamp_agents GTest::gmock)
 ortamp_test(test_replay ortamp_agents)
+ortamp_test(test_learning ortamp_agents)
 
 # ---- micro benchmarks ----
 add_executable(bench_micro bench/micro/bench_micro.cc)

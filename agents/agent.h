@@ -2,7 +2,7 @@
 // virtual surface, settings as named parameters, registered by name).
 //
 //   reset(seed)   at the start of every episode; an agent must not carry state across episodes
-//                 beyond what it learned (train/load);
+//                 beyond what it learned (training, load);
 //   act(obs)      the next action; continuous values in [-1, 1]. Non-learned agents may call
 //                 obs.query (the environment's ground-truth checks); that time is planning time.
 //
@@ -39,10 +39,11 @@ class Agent {
   // Settings, by name; setParam throws UserError for an unknown name.
   const std::deque<AgentParam>& params() const { return params_; }
   void setParam(const std::string& name, double value);
+  bool hasParam(const std::string& name) const { return index_.count(name) > 0; }
 
-  // Learned agents override these; the others say they are not learned.
+  // Learned agents (agents/learning/learning_agent.h: the hooks the shared training loop drives)
+  // override these; the others say they are not learned. save/load: the model `act` needs.
   virtual bool learned() const { return false; }
-  virtual void train(const std::string& /*out_dir*/) { notLearned("train"); }
   virtual void save(const std::string& /*path*/) const { notLearned("save"); }
   virtual void load(const std::string& /*path*/) { notLearned("load"); }
 

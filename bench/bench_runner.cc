@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agents/agent.h"
+#include "agents/learning/learning_agent.h"
 #include "sim/env.h"
 #include "sim/errors.h"
 #include "sim/instance.h"
@@ -157,9 +158,12 @@ void requireSameRun(const json& old_header, const json& header, const std::strin
       {"episodes", json::json_pointer("/episodes")},
       {"instances", json::json_pointer("/instances/hashes")},
       {"agent parameters", json::json_pointer("/params")},
+      {"learned models", json::json_pointer("/models")},
       {"scene", json::json_pointer("/scene/hash")}};
   for (const auto& [what, ptr] : fields) {
-    const json old_value = old_header.contains(ptr) ? old_header.at(ptr) : json(nullptr);
+    // A journal from before the learned agents has no "models": none were used.
+    const json missing = std::string(what) == "learned models" ? json::object() : json(nullptr);
+    const json old_value = old_header.contains(ptr) ? old_header.at(ptr) : missing;
     if (old_value == header.at(ptr)) continue;
     std::string detail = brief(old_value) + " there, " + brief(header.at(ptr)) + " now";
     if (std::string(what) == "instances") {
@@ -300,6 +304,46 @@ bool episodeFromJsonLine(const std::string& line, EpisodeRecord* r) {
   }
 }
 
+std::string modelPath(const BenchOptions& options, const std::string& agent, int num_objects) {
+  const std::string dir = options.models_dir.empty()
+                              ? std::string(ORTAMP_SOURCE_DIR) + "/results/models"
+                              : options.models_dir;
+  char n[16];
+  std::snprintf(n, sizeof n, "n%02d", num_objects);
+  return dir + "/" + agent + "/" + n + "/model.pt";
+}
+
+namespace {
+
+// A learned agent with its model for N loaded; UserError when the model is missing, damaged or
+// made for another N.
+std::unique_ptr<Agent> makeAgentFor(const BenchOptions& opt, const std::string& name, int n) {
+  std::unique_ptr<Agent> agent = AgentRegistry::instance().make(name);
+  applyParams(*agent, opt.params);
+  if (!agent->learned()) return agent;
+  const std::string path = modelPath(opt, name, n);
+  if (::access(path.c_str(), R_OK) != 0)
+    throw UserError(name + " needs a model for N = " + std::to_string(n) + ": " + path +
+                    " is missing (train one with `ortamp train --agent " + name + " --objects " +
+                    std::to_string(n) + "`, or give --models DIR)");
+  agent->load(path);
+  const auto* learned = dynamic_cast<const LearningAgent*>(agent.get());
+  if (learned && learned->numObjects() != n)
+    throw UserError(path + ": a model for N = " + std::to_string(learned->numObjects()) +
+                    ", not for N = " + std::to_string(n));
+  applyParams(*agent, opt.params);  // --param still overrides what the model file stored
+  return agent;
+}
+
+std::string fileHash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return contentHash(text.str());
+}
+
+}  // namespace
+
 std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
   if (opt.agents.empty()) throw UserError("--agents: give at least one agent");
   if (opt.episodes < 1) throw UserError("--episodes must be at least 1");
@@ -317,11 +361,20 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
   const AgentRegistry& registry = AgentRegistry::instance();
   // Unknown agents and parameters fail here, at once; the values used go into the header.
   json params_used = json::object();
+  json models =
+      json::object();  // learned agents: the hash of each model, so --resume sees a change
   for (const std::string& a : opt.agents) {
     std::unique_ptr<Agent> agent = registry.make(a);
     applyParams(*agent, opt.params);
     params_used[a] = json::object();
     for (const AgentParam& p : agent->params()) params_used[a][p.name] = p.value;
+    if (agent->learned()) {
+      models[a] = json::object();
+      for (int n : opt.objects) {
+        makeAgentFor(opt, a, n);  // refuses a missing or wrong model before any episode runs
+        models[a][std::to_string(n)] = fileHash(modelPath(opt, a, n));
+      }
+    }
   }
   for (const auto& [agent, values] : opt.params)
     if (std::find(opt.agents.begin(), opt.agents.end(), agent) == opt.agents.end())
@@ -366,6 +419,7 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
        {{"source", opt.fresh ? "generated from seed " + std::to_string(opt.seed) : dir},
         {"hashes", instance_hashes}}},
       {"params", params_used},
+      {"models", models},
       {"max_actions", max_actions},
       {"scene", {{"path", scene_path}, {"hash", contentHash(readJsonFile(scene_path).dump())}}}};
 
@@ -428,11 +482,9 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
       try {
         auto& env = envs[w.n];
         if (!env) env = std::make_unique<Env>(worlds[w.n]);
-        auto& agent = agents[w.agent];
-        if (!agent) {
-          agent = registry.make(w.agent);
-          applyParams(*agent, opt.params);
-        }
+        // Per N: a learned agent holds the model for its N.
+        auto& agent = agents[w.agent + "/" + std::to_string(w.n)];
+        if (!agent) agent = makeAgentFor(opt, w.agent, w.n);
         const EpisodeRecord r =
             runEpisode(*env, *agent, sets[w.n].instances[w.index], w.n, w.index);
         std::lock_guard<std::mutex> lock(mutex);

@@ -47,7 +47,9 @@ struct BenchOptions {
   bool overwrite = false;  // replace the bench's files in a used --out
   AgentParams params;      // --param agent.name=value
   std::string scene_path;  // empty: the default scene
-  bool progress = true;    // progress with an ETA on stderr
+  // Learned agents load DIR/<agent>/nNN/model.pt (default: results/models of the source tree).
+  std::string models_dir;
+  bool progress = true;  // progress with an ETA on stderr
   bool plots = true;
 };
 
@@ -77,7 +79,7 @@ struct EpisodeRecord {
   std::string error;               // an exception or invalid action from the agent, if any
   std::vector<StepRecord> steps;   // every action and its outcome
   std::vector<ObjectXY> instance;  // the instance's objects (target first), for replay
-  std::string certificate;         // the instance's certificate status ("certified", "uncertified", "")
+  std::string certificate;  // the instance's certificate status ("certified", "uncertified", "")
 };
 
 // The journal's first line: what the run was made from. --resume refuses a journal whose header
@@ -88,7 +90,11 @@ nlohmann::json parseJournalHeader(const std::string& line, const std::string& pa
 // A short, stable content hash ("fnv1a64:<16 hex digits>") for the journal header.
 std::string contentHash(const std::string& text);
 
-// Runs the bench and writes the output folder. Throws UserError for bad options.
+// The model a learned agent loads for N objects.
+std::string modelPath(const BenchOptions& options, const std::string& agent, int num_objects);
+
+// Runs the bench and writes the output folder. Throws UserError for bad options (a learned agent
+// whose model is missing, damaged or for another N among them).
 std::vector<EpisodeRecord> runBench(const BenchOptions& options);
 
 // Writers, from a complete list of records (ordered as the bench orders them).

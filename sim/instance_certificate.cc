@@ -6,14 +6,25 @@
 
 namespace ortamp {
 
-Screening screenInstance(Env& env, const Instance& instance, const CertifyOptions& options) {
-  const Observation o = env.reset(instance, certificateEpisodeSeed(instance));
+namespace {
+RelocationSearch screeningSearch(const Env& env, const CertifyOptions& options) {
   RelocationSearchOptions screen = options.search;
   screen.base_step_m = options.screen_base_step_m;
   screen.max_queries = 1 << 30;  // a proof must not stop for a budget
-  RelocationSearch search(env.world().scene(), screen);
-  if (search.graspBase(*o.query, instance.objects, 0)) return Screening::kGraspableAtStart;
-  if (search.provablyUnsolvable(*o.query, instance.objects)) return Screening::kUnsolvable;
+  return RelocationSearch(env.world().scene(), screen);
+}
+}  // namespace
+
+bool targetGraspableAtStart(Env& env, const Instance& instance, const CertifyOptions& options) {
+  const Observation o = env.reset(instance, certificateEpisodeSeed(instance));
+  return screeningSearch(env, options).graspBase(*o.query, instance.objects, 0).has_value();
+}
+
+Screening screenInstance(Env& env, const Instance& instance, const CertifyOptions& options) {
+  if (targetGraspableAtStart(env, instance, options)) return Screening::kGraspableAtStart;
+  const Observation o = env.reset(instance, certificateEpisodeSeed(instance));
+  if (screeningSearch(env, options).provablyUnsolvable(*o.query, instance.objects))
+    return Screening::kUnsolvable;
   return Screening::kAccepted;
 }
 

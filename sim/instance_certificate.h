@@ -30,6 +30,9 @@ struct CertifyOptions {
 enum class Screening { kAccepted, kGraspableAtStart, kUnsolvable };
 
 Screening screenInstance(Env& env, const Instance& instance, const CertifyOptions& options);
+// The first half of the screening alone (what the training loop uses: the relaxed test costs more
+// and rejects nothing at the default generation gap, see results/instances/instances.log).
+bool targetGraspableAtStart(Env& env, const Instance& instance, const CertifyOptions& options);
 
 // The episode seed a certificate is made and replayed with.
 uint64_t certificateEpisodeSeed(const Instance& instance);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "agents/agent.h"
+#include "agents/learning/learning_agent.h"
 #include "baselines/vfh_histogram.h"
 #include "tests/test_support.h"
 
@@ -54,6 +55,14 @@ Trace play(Env& env, Agent& agent, const Instance& inst, uint64_t seed) {
   return t;
 }
 
+// An agent ready to act on N = 5: a learned one gets fresh, seeded networks (the contract holds
+// for any weights; trained models are checked by the bench).
+std::unique_ptr<Agent> makeReady(const std::string& name) {
+  std::unique_ptr<Agent> agent = AgentRegistry::instance().make(name);
+  if (auto* learned = dynamic_cast<LearningAgent*>(agent.get())) learned->initialize(5, 3);
+  return agent;
+}
+
 class AgentConformance : public ::testing::TestWithParam<std::string> {
  protected:
   static void SetUpTestSuite() {
@@ -78,6 +87,15 @@ TEST_P(AgentConformance, NameMatchesTheRegistryAndLearnedApiIsHonest) {
     EXPECT_THROW(agent->save(path), UserError);
     EXPECT_THROW(agent->load(path), UserError);
     EXPECT_NE(::access(path.c_str(), F_OK), 0) << "a failed save wrote " << path;
+  } else {
+    // A learned agent is a LearningAgent, and what it saves it loads back, acting the same.
+    ASSERT_NE(dynamic_cast<LearningAgent*>(agent.get()), nullptr);
+    std::unique_ptr<Agent> trained = makeReady(GetParam());
+    const std::string path = testing_support::tempDir("agent_" + GetParam()) + "/model.pt";
+    trained->save(path);
+    agent->load(path);
+    Env env(*world_);
+    EXPECT_EQ(play(env, *agent, set_->instances[0], 5), play(env, *trained, set_->instances[0], 5));
   }
   EXPECT_THROW(agent->setParam("no_such_parameter", 1), UserError);
   for (const AgentParam& p : agent->params()) EXPECT_FALSE(p.doc.empty()) << p.name;
@@ -85,8 +103,8 @@ TEST_P(AgentConformance, NameMatchesTheRegistryAndLearnedApiIsHonest) {
 
 TEST_P(AgentConformance, ActionsInRangeAndDeterministicUnderASeed) {
   Env env(*world_);
-  std::unique_ptr<Agent> a = AgentRegistry::instance().make(GetParam());
-  std::unique_ptr<Agent> b = AgentRegistry::instance().make(GetParam());
+  std::unique_ptr<Agent> a = makeReady(GetParam());
+  std::unique_ptr<Agent> b = makeReady(GetParam());
   for (int i : {0, 1}) {
     const Trace first = play(env, *a, set_->instances[i], 100 + i);
     const Trace again = play(env, *b, set_->instances[i], 100 + i);
@@ -96,10 +114,10 @@ TEST_P(AgentConformance, ActionsInRangeAndDeterministicUnderASeed) {
 
 TEST_P(AgentConformance, ResetIsHonouredAndNoStateLeaksBetweenEpisodes) {
   Env env(*world_);
-  std::unique_ptr<Agent> fresh = AgentRegistry::instance().make(GetParam());
+  std::unique_ptr<Agent> fresh = makeReady(GetParam());
   const Trace clean = play(env, *fresh, set_->instances[2], 7);
   // The same agent object, after another episode in between, must act as a fresh one.
-  std::unique_ptr<Agent> used = AgentRegistry::instance().make(GetParam());
+  std::unique_ptr<Agent> used = makeReady(GetParam());
   play(env, *used, set_->instances[3], 8);
   EXPECT_EQ(play(env, *used, set_->instances[2], 7), clean);
 }

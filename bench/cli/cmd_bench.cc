@@ -73,6 +73,8 @@ Runner addBenchCommand(CLI::App& app) {
   app.add_option("--param", o->params,
                  "agent setting AGENT.NAME=VALUE, repeatable (see ortamp agents --params)");
   app.add_flag("--no-plots", o->no_plots, "skip the PNG plots (default: drawn)");
+  app.add_option("--models", o->bench.models_dir,
+                 "learned agents' models: DIR/AGENT/nNN/model.pt (default: results/models)");
   app.add_option("--scene", o->bench.scene_path,
                  "scene configuration JSON (default: scenes/default_scene.json)");
   return [o] {

@@ -18,5 +18,6 @@ Runner addBenchCommand(CLI::App& app);
 Runner addRenderEpisodeCommand(CLI::App& app);
 Runner addUrdfCommand(CLI::App& app);
 Runner addCalibrateCommand(CLI::App& app);
+Runner addTrainCommand(CLI::App& app);
 
 }  // namespace ortamp::cli

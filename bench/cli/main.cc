@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   add(ortamp::cli::addRenderCommand, "render", "render an instance headlessly to PNG (OSMesa)");
   add(ortamp::cli::addPlayCommand, "play", "replay a scripted episode, one JSON line per step");
   add(ortamp::cli::addAgentsCommand, "agents", "list the registered agents");
+  add(ortamp::cli::addTrainCommand, "train",
+      "train a learned agent on fresh instances: checkpoints, log, curves, model");
   add(ortamp::cli::addBenchCommand, "bench", "run agents on the fixed instances; Table 1 and 2");
   add(ortamp::cli::addRenderEpisodeCommand, "render-episode",
       "render an agent's episode, one PNG per sub-action and a contact sheet");

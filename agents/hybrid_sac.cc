@@ -1,0 +1,557 @@
+// `hybrid_sac`: the paper's method (Sec. 3.1, Fig. 2), hybrid Soft Actor-Critic after Delalleau
+// et al. 2019. Read it beside Fig. 2 and Eq. (1) of ../shared/paper/hybrid-sac-or-tamp.md.
+//
+// Actor (Fig. 2): the state s (2N floats) through a shared trunk h, then three heads: logits of
+// the discrete policy pi_d(a_d | s) over the N objects, and the mean and log-std of the four
+// continuous values a_c = (a_c1: base for grasping, base for relocating; a_c2: place x, y),
+// drawn as a_c = tanh(mean + std * eps). The continuous part does not depend on a_d (Fig. 2).
+// Critics: twin Q_j(s, a_c) -> R^N, one value per discrete action (a_d selects the output), with
+// Polyak-averaged target copies Q̄_j.
+// Losses (one gradient step of each per update, in learn()):
+//   target   y = r + gamma (1 - done) [ sum_k pi_d(k|s') (min_j Q̄_j(s', a'_c)_k
+//                                        - alpha_d log pi_d(k|s')) - alpha_c log pi_c(a'_c|s') ]
+//   critic   sum_j (Q_j(s, a_c)[a_d] - y)^2
+//   actor    E[ sum_k pi_d(k|s) (alpha_d log pi_d(k|s) - min_j Q_j(s, ã_c)_k)
+//              + alpha_c log pi_c(ã_c|s) ]
+// The entropy terms are Eq. (1): alpha_d H(pi_d) + alpha_c sum_{a_d} pi_d(a_d) H(pi_c(.|s, a_d)),
+// and since pi_c does not depend on a_d, the weighted sum is just H(pi_c): Q appears once, inside
+// the exact expectation over a_d, and log pi_c once, unweighted.
+// Temperatures: alpha_d, alpha_c, each tuned toward its own target entropy (or fixed):
+//   H̄_d = target_entropy_d_ratio * log N (0.98 log N would make alpha_d grow without bound for
+//   small N), H̄_c = target_entropy_c (a scalar, -4 by default: minus the action dimension).
+//
+// Evaluation (act): a failed step leaves the state unchanged, so a deterministic policy would
+// repeat its failure until M_a. eval_mode 0 samples the policy, 1 takes the argmax and tanh(mean),
+// 2 (the default) takes the argmax and tanh(mean) and samples whenever the state is the same as
+// before the last action (the last action failed). results/README.md gives the measured effect.
+//
+// The defaults live in agents/hybrid_sac.json, the same for every N as in the paper; `--param`
+// overrides any of them.
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "agents/learning/learning_agent.h"
+#include "agents/learning/replay_buffer.h"
+#include "agents/learning/torch_support.h"
+#include "sim/errors.h"
+#include "sim/random.h"
+
+namespace ortamp {
+namespace {
+
+using learning::FileHeader;
+using torch::Tensor;
+namespace F = torch::nn::functional;
+
+constexpr int kContinuous = 4;  // a_c1 (2 base positions) and a_c2 (place x, y)
+constexpr const char* kAgentName = "hybrid_sac";
+
+// The actor of Fig. 2: shared hidden layers h, a discrete head and the continuous heads.
+class ActorImpl : public torch::nn::Module {
+ public:
+  ActorImpl(int64_t state_dim, int64_t num_objects, int64_t hidden, int layers, double log_std_min,
+            double log_std_max)
+      : log_std_min_(log_std_min), log_std_max_(log_std_max) {
+    int64_t width = state_dim;
+    for (int l = 0; l < layers; ++l) {
+      trunk_->push_back(torch::nn::Linear(width, hidden));
+      trunk_->push_back(torch::nn::ReLU());
+      width = hidden;
+    }
+    register_module("trunk", trunk_);
+    logits_ = register_module("logits", torch::nn::Linear(width, num_objects));
+    mean_ = register_module("mean", torch::nn::Linear(width, kContinuous));
+    log_std_ = register_module("log_std", torch::nn::Linear(width, kContinuous));
+  }
+
+  struct Out {
+    Tensor logits, mean, log_std;
+  };
+  Out forward(const Tensor& state) {
+    const Tensor h = trunk_->forward(state);
+    // log std squashed smoothly into [min, max] (a hard clamp would stop its gradient).
+    const Tensor raw = torch::tanh(log_std_->forward(h));
+    return {logits_->forward(h), mean_->forward(h),
+            log_std_min_ + 0.5 * (log_std_max_ - log_std_min_) * (raw + 1.0)};
+  }
+
+ private:
+  double log_std_min_, log_std_max_;
+  torch::nn::Sequential trunk_;
+  torch::nn::Linear logits_{nullptr}, mean_{nullptr}, log_std_{nullptr};
+};
+TORCH_MODULE(Actor);
+
+// Shapes of every parameter, to refuse a file whose tensors would silently reshape ours.
+std::vector<std::vector<int64_t>> shapes(const torch::nn::Module& m) {
+  std::vector<std::vector<int64_t>> out;
+  for (const Tensor& p : m.parameters()) out.push_back(p.sizes().vec());
+  return out;
+}
+
+void loadModule(torch::nn::Module& m, torch::serialize::InputArchive& archive,
+                const std::string& key, const std::string& path) {
+  const auto before = shapes(m);
+  learning::readOrFail(path, [&] {
+    torch::serialize::InputArchive nested;
+    archive.read(key, nested);
+    m.load(nested);
+  });
+  if (shapes(m) != before) learning::failRead(path, "'" + key + "' has other layer sizes");
+}
+
+void saveModule(const torch::nn::Module& m, torch::serialize::OutputArchive& archive,
+                const std::string& key) {
+  torch::serialize::OutputArchive nested;
+  m.save(nested);
+  archive.write(key, nested);
+}
+
+class HybridSac : public LearningAgent {
+ public:
+  HybridSac() {
+    const std::string path = std::string(ORTAMP_AGENTS_DIR) + "/hybrid_sac.json";
+    std::ifstream in(path);
+    if (!in) throw UserError(path + ": cannot read the hyperparameter file");
+    nlohmann::json file;
+    try {
+      file = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw UserError(path + ": not valid JSON (" + e.what() + ")");
+    }
+    const auto value = [&](const char* key) {
+      if (!file.contains(key) || !file[key].is_number())
+        throw UserError(path + ": missing the number '" + std::string(key) + "'");
+      return file[key].get<double>();
+    };
+#define ORTAMP_HSAC_PARAM(name, doc) name##_ = &declareParam(#name, value(#name), doc)
+    ORTAMP_HSAC_PARAM(hidden_units, "width of every hidden layer (actor trunk and critics)");
+    ORTAMP_HSAC_PARAM(hidden_layers, "hidden layers of the actor trunk and of each critic");
+    ORTAMP_HSAC_PARAM(gamma, "discount factor");
+    ORTAMP_HSAC_PARAM(tau, "Polyak factor of the target critics per update");
+    ORTAMP_HSAC_PARAM(lr_actor, "Adam learning rate of the actor");
+    ORTAMP_HSAC_PARAM(lr_critic, "Adam learning rate of the critics");
+    ORTAMP_HSAC_PARAM(lr_alpha, "Adam learning rate of the log-temperatures");
+    ORTAMP_HSAC_PARAM(batch_size, "transitions per gradient step");
+    ORTAMP_HSAC_PARAM(replay_capacity, "transitions the replay buffer keeps");
+    ORTAMP_HSAC_PARAM(learning_starts, "uniform random steps before the first update");
+    ORTAMP_HSAC_PARAM(updates_per_step, "gradient steps per environment step");
+    ORTAMP_HSAC_PARAM(alpha_d_init, "initial discrete temperature alpha_d");
+    ORTAMP_HSAC_PARAM(alpha_c_init, "initial continuous temperature alpha_c");
+    ORTAMP_HSAC_PARAM(autotune_alpha_d, "1: tune alpha_d toward its target entropy; 0: fixed");
+    ORTAMP_HSAC_PARAM(autotune_alpha_c, "1: tune alpha_c toward its target entropy; 0: fixed");
+    ORTAMP_HSAC_PARAM(target_entropy_d_ratio, "discrete target entropy, times log N");
+    ORTAMP_HSAC_PARAM(target_entropy_c, "continuous target entropy (a scalar)");
+    ORTAMP_HSAC_PARAM(log_std_min, "lower bound of the continuous log-std");
+    ORTAMP_HSAC_PARAM(log_std_max, "upper bound of the continuous log-std");
+    ORTAMP_HSAC_PARAM(eval_mode, "act: 0 sample, 1 argmax, 2 argmax, sample after a failure");
+#undef ORTAMP_HSAC_PARAM
+    for (const auto& [key, v] : file.items())
+      if (!hasParam(key)) throw UserError(path + ": unknown parameter '" + key + "'");
+    learning::useOneTorchThread();
+  }
+
+  std::string name() const override { return kAgentName; }
+  int numObjects() const override { return num_objects_; }
+
+  void reset(uint64_t seed) override {
+    act_rng_.seed(splitmix64(seed));
+    last_state_.clear();
+  }
+
+  // ---- acting ----
+
+  Action act(const Observation& obs) override {
+    requireModelFor(obs);
+    const int mode = static_cast<int>(*eval_mode_);
+    if (mode < 0 || mode > 2) throw UserError("hybrid_sac: eval_mode must be 0, 1 or 2");
+    // After a failed step the state is the one the failed action was chosen in.
+    const bool repeat = mode == 2 && obs.state == last_state_;
+    last_state_ = obs.state;
+    return policyAction(obs, mode == 0 || repeat, act_rng_);
+  }
+
+  Action explore(const Observation& obs) override {
+    requireModelFor(obs);
+    if (env_steps_ < static_cast<int64_t>(*learning_starts_)) {
+      Action a;
+      a.object = static_cast<int>(train_rng_() % static_cast<uint64_t>(num_objects_));
+      a.base = {unitSymmetric(train_rng_), unitSymmetric(train_rng_)};
+      a.place = {unitSymmetric(train_rng_), unitSymmetric(train_rng_)};
+      return a;
+    }
+    return policyAction(obs, true, train_rng_);
+  }
+
+  // ---- learning ----
+
+  void initialize(int num_objects, uint64_t seed) override {
+    if (num_objects < 1) throw UserError("hybrid_sac: N must be at least 1");
+    torch::manual_seed(seed);  // the initial weights
+    build(num_objects);
+    replay_ = ReplayBuffer(positiveInt(*replay_capacity_, "replay_capacity"), 2 * num_objects,
+                           kContinuous);
+    train_rng_.seed(splitmix64(seed ^ 0x7261696eULL));
+    env_steps_ = updates_ = 0;
+    last_ = LearnStats{};
+  }
+
+  void remember(const Observation& obs, const Action& a, double reward, const Observation& next,
+                bool terminal) override {
+    const float c[kContinuous] = {static_cast<float>(a.base[0]), static_cast<float>(a.base[1]),
+                                  static_cast<float>(a.place[0]), static_cast<float>(a.place[1])};
+    replay_.add(obs.state, a.object, c, static_cast<float>(reward), next.state, terminal);
+    ++env_steps_;
+  }
+
+  LearnStats learn() override {
+    const int batch = positiveInt(*batch_size_, "batch_size");
+    if (env_steps_ < static_cast<int64_t>(*learning_starts_) || replay_.size() < batch) {
+      return current();
+    }
+    for (int u = 0; u < positiveInt(*updates_per_step_, "updates_per_step"); ++u) update(batch);
+    return last_;
+  }
+
+  LearnStats current() const override {
+    LearnStats s = last_;
+    s.updated = false;
+    if (num_objects_ > 0) {
+      s.alpha_d = std::exp(log_alpha_d_.item<double>());
+      s.alpha_c = std::exp(log_alpha_c_.item<double>());
+    }
+    return s;
+  }
+
+  // ---- files ----
+
+  void save(const std::string& path) const override {
+    requireNetworks("save");
+    torch::serialize::OutputArchive a;
+    learning::writeHeader(a, {"model", kAgentName, num_objects_});
+    learning::writeString(a, "params", paramsJson());
+    saveModule(*actor_, a, "actor");
+    learning::saveArchiveAtomically(a, path);
+  }
+
+  void load(const std::string& path) override {
+    num_objects_ = 0;  // until the whole model is in, there is none to act with
+    torch::serialize::InputArchive a;
+    const FileHeader h = learning::openArchive(a, path, {"model", kAgentName, 0});
+    std::string params;
+    learning::readOrFail(path, [&] { params = learning::readString(a, "params"); });
+    setParamsJson(params, path);
+    build(h.num_objects);
+    try {
+      loadModule(*actor_, a, "actor", path);
+    } catch (...) {
+      num_objects_ = 0;
+      throw;
+    }
+  }
+
+  void saveCheckpoint(const std::string& path, const std::string& loop_state) const override {
+    requireNetworks("checkpoint");
+    torch::serialize::OutputArchive a;
+    learning::writeHeader(a, {"checkpoint", kAgentName, num_objects_});
+    learning::writeString(a, "params", paramsJson());
+    learning::writeString(a, "loop", loop_state);
+    saveModule(*actor_, a, "actor");
+    saveModule(*q1_, a, "q1");
+    saveModule(*q2_, a, "q2");
+    saveModule(*q1_target_, a, "q1_target");
+    saveModule(*q2_target_, a, "q2_target");
+    a.write("log_alpha_d", log_alpha_d_.detach().clone());
+    a.write("log_alpha_c", log_alpha_c_.detach().clone());
+    const auto opt = [&](const torch::optim::Optimizer& o, const char* key) {
+      torch::serialize::OutputArchive nested;
+      o.save(nested);
+      a.write(key, nested);
+    };
+    opt(*actor_opt_, "actor_opt");
+    opt(*critic_opt_, "critic_opt");
+    opt(*alpha_d_opt_, "alpha_d_opt");
+    opt(*alpha_c_opt_, "alpha_c_opt");
+    learning::writeRng(a, "train_rng", train_rng_);
+    learning::writeInts(a, "counters", {env_steps_, updates_});
+    const ReplayBuffer::Storage& r = replay_.storage();
+    learning::writeInts(a, "replay_dims",
+                        {r.capacity, r.state_dim, r.continuous_dim, r.next, r.size});
+    learning::writeFloats(a, "replay_state", r.state);
+    learning::writeFloats(a, "replay_next_state", r.next_state);
+    learning::writeFloats(a, "replay_continuous", r.continuous);
+    learning::writeFloats(a, "replay_reward", r.reward);
+    learning::writeFloats(a, "replay_terminal", r.terminal);
+    learning::writeInts(a, "replay_discrete", r.discrete);
+    learning::saveArchiveAtomically(a, path);
+  }
+
+  std::string loadCheckpoint(const std::string& path) override {
+    torch::serialize::InputArchive a;
+    const FileHeader h = learning::openArchive(a, path, {"checkpoint", kAgentName, 0});
+    std::string params, loop;
+    learning::readOrFail(path, [&] {
+      params = learning::readString(a, "params");
+      loop = learning::readString(a, "loop");
+    });
+    setParamsJson(params, path);
+    build(h.num_objects);
+    num_objects_ = 0;  // set again once everything is read
+    loadModule(*actor_, a, "actor", path);
+    loadModule(*q1_, a, "q1", path);
+    loadModule(*q2_, a, "q2", path);
+    loadModule(*q1_target_, a, "q1_target", path);
+    loadModule(*q2_target_, a, "q2_target", path);
+    ReplayBuffer::Storage r;
+    learning::readOrFail(path, [&] {
+      torch::NoGradGuard no_grad;
+      Tensor t;
+      a.read("log_alpha_d", t);
+      log_alpha_d_.copy_(t.reshape({1}));
+      a.read("log_alpha_c", t);
+      log_alpha_c_.copy_(t.reshape({1}));
+      const auto opt = [&](torch::optim::Optimizer& o, const char* key) {
+        torch::serialize::InputArchive nested;
+        a.read(key, nested);
+        o.load(nested);
+      };
+      opt(*actor_opt_, "actor_opt");
+      opt(*critic_opt_, "critic_opt");
+      opt(*alpha_d_opt_, "alpha_d_opt");
+      opt(*alpha_c_opt_, "alpha_c_opt");
+      learning::readRng(a, "train_rng", &train_rng_);
+      const std::vector<int64_t> counters = learning::readInts(a, "counters");
+      const std::vector<int64_t> dims = learning::readInts(a, "replay_dims");
+      if (counters.size() != 2 || dims.size() != 5)
+        throw c10::Error({__func__, __FILE__, __LINE__}, "bad counters");
+      env_steps_ = counters[0];
+      updates_ = counters[1];
+      r.capacity = static_cast<int>(dims[0]);
+      r.state_dim = static_cast<int>(dims[1]);
+      r.continuous_dim = static_cast<int>(dims[2]);
+      r.next = static_cast<int>(dims[3]);
+      r.size = static_cast<int>(dims[4]);
+      r.state = learning::readFloats(a, "replay_state");
+      r.next_state = learning::readFloats(a, "replay_next_state");
+      r.continuous = learning::readFloats(a, "replay_continuous");
+      r.reward = learning::readFloats(a, "replay_reward");
+      r.terminal = learning::readFloats(a, "replay_terminal");
+      r.discrete = learning::readInts(a, "replay_discrete");
+    });
+    try {
+      replay_.restore(std::move(r));
+    } catch (const UserError& e) {
+      learning::failRead(path, e.what());
+    }
+    num_objects_ = h.num_objects;
+    return loop;
+  }
+
+ private:
+  static int positiveInt(double v, const char* what) {
+    if (!(v >= 1) || v != std::floor(v) || v > 1e9)
+      throw UserError(std::string("hybrid_sac: ") + what + " must be a positive integer");
+    return static_cast<int>(v);
+  }
+
+  void requireNetworks(const char* what) const {
+    if (num_objects_ == 0)
+      throw UserError(std::string("hybrid_sac: nothing to ") + what +
+                      ": no model is loaded or trained");
+  }
+
+  void requireModelFor(const Observation& obs) const {
+    if (num_objects_ == 0)
+      throw UserError(
+          "hybrid_sac has no model: load one (ortamp bench loads "
+          "results/models/hybrid_sac/nNN/model.pt) or train one with ortamp train");
+    if (static_cast<int>(obs.ids.size()) != num_objects_)
+      throw UserError("hybrid_sac: the model is for N = " + std::to_string(num_objects_) +
+                      ", the episode has N = " + std::to_string(obs.ids.size()));
+  }
+
+  std::string paramsJson() const {
+    nlohmann::json j;
+    for (const AgentParam& p : params()) j[p.name] = p.value;
+    return j.dump();
+  }
+
+  // The stored parameters replace the current ones (a model is used as it was trained).
+  void setParamsJson(const std::string& text, const std::string& path) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception&) {
+      learning::failRead(path, "its parameters are not JSON");
+    }
+    for (const auto& [key, v] : j.items()) {
+      if (!hasParam(key) || !v.is_number())
+        learning::failRead(path, "unknown parameter '" + key + "'");
+      setParam(key, v.get<double>());
+    }
+  }
+
+  // Fresh networks, temperatures and optimizers for N objects.
+  void build(int num_objects) {
+    const int hidden = positiveInt(*hidden_units_, "hidden_units");
+    const int layers = positiveInt(*hidden_layers_, "hidden_layers");
+    if (!(*log_std_min_ < *log_std_max_))
+      throw UserError("hybrid_sac: log_std_min must be below log_std_max");
+    num_objects_ = num_objects;
+    const int64_t s = 2 * num_objects;
+    actor_ = Actor(s, num_objects, hidden, layers, *log_std_min_, *log_std_max_);
+    q1_ = learning::Mlp(s + kContinuous, hidden, layers, num_objects);
+    q2_ = learning::Mlp(s + kContinuous, hidden, layers, num_objects);
+    q1_target_ = learning::Mlp(s + kContinuous, hidden, layers, num_objects);
+    q2_target_ = learning::Mlp(s + kContinuous, hidden, layers, num_objects);
+    learning::hardUpdate(*q1_target_, *q1_);
+    learning::hardUpdate(*q2_target_, *q2_);
+    for (auto& p : q1_target_->parameters()) p.set_requires_grad(false);
+    for (auto& p : q2_target_->parameters()) p.set_requires_grad(false);
+    log_alpha_d_ = torch::full({1}, std::log(*alpha_d_init_), torch::requires_grad());
+    log_alpha_c_ = torch::full({1}, std::log(*alpha_c_init_), torch::requires_grad());
+    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(),
+                                                      torch::optim::AdamOptions(*lr_actor_));
+    std::vector<Tensor> critic_params = q1_->parameters();
+    for (const Tensor& p : q2_->parameters()) critic_params.push_back(p);
+    critic_opt_ =
+        std::make_unique<torch::optim::Adam>(critic_params, torch::optim::AdamOptions(*lr_critic_));
+    alpha_d_opt_ = std::make_unique<torch::optim::Adam>(std::vector<Tensor>{log_alpha_d_},
+                                                        torch::optim::AdamOptions(*lr_alpha_));
+    alpha_c_opt_ = std::make_unique<torch::optim::Adam>(std::vector<Tensor>{log_alpha_c_},
+                                                        torch::optim::AdamOptions(*lr_alpha_));
+  }
+
+  // One action from the actor: sampled (exploring, or resampling after a failure) or the mode.
+  Action policyAction(const Observation& obs, bool sample, std::mt19937_64& rng) {
+    torch::InferenceMode no_autograd;  // act never builds a graph
+    const Tensor s = torch::from_blob(const_cast<float*>(obs.state.data()),
+                                      {1, static_cast<int64_t>(obs.state.size())}, torch::kFloat32);
+    const ActorImpl::Out out = actor_->forward(s);
+    Action a;
+    float c[kContinuous];
+    if (sample) {
+      const Tensor probs = torch::softmax(out.logits, -1).contiguous();
+      a.object = learning::sampleCategorical(probs.data_ptr<float>(), num_objects_, rng);
+      const Tensor eps = learning::standardNormal(1, kContinuous, rng);
+      const Tensor act = torch::tanh(out.mean + torch::exp(out.log_std) * eps).contiguous();
+      std::copy_n(act.data_ptr<float>(), kContinuous, c);
+    } else {
+      a.object = static_cast<int>(out.logits.argmax(-1).item<int64_t>());
+      const Tensor act = torch::tanh(out.mean).contiguous();
+      std::copy_n(act.data_ptr<float>(), kContinuous, c);
+    }
+    a.base = {static_cast<double>(c[0]), static_cast<double>(c[1])};
+    a.place = {static_cast<double>(c[2]), static_cast<double>(c[3])};
+    return a;
+  }
+
+  void update(int batch_size) {
+    replay_.sample(batch_size, train_rng_, &batch_);
+    const int64_t b = batch_size, sd = 2 * num_objects_;
+    const Tensor s = torch::from_blob(batch_.state.data(), {b, sd}, torch::kFloat32);
+    const Tensor s2 = torch::from_blob(batch_.next_state.data(), {b, sd}, torch::kFloat32);
+    const Tensor a_c =
+        torch::from_blob(batch_.continuous.data(), {b, kContinuous}, torch::kFloat32);
+    const Tensor a_d = torch::from_blob(batch_.discrete.data(), {b, 1}, torch::kInt64);
+    const Tensor r = torch::from_blob(batch_.reward.data(), {b}, torch::kFloat32);
+    const Tensor done = torch::from_blob(batch_.terminal.data(), {b}, torch::kFloat32);
+    const double alpha_d = std::exp(log_alpha_d_.item<double>());
+    const double alpha_c = std::exp(log_alpha_c_.item<double>());
+
+    // ---- critics: the soft Bellman target with the entropy bonus of Eq. (1) ----
+    Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const ActorImpl::Out next = actor_->forward(s2);
+      const Tensor log_pi_d = torch::log_softmax(next.logits, -1);  // [B, N]
+      const Tensor pi_d = log_pi_d.exp();
+      const learning::SquashedSample a2 = learning::squashedGaussian(
+          next.mean, next.log_std, learning::standardNormal(b, 4, train_rng_));
+      const Tensor in2 = torch::cat({s2, a2.action}, 1);
+      const Tensor q_next = torch::min(q1_target_->forward(in2), q2_target_->forward(in2));
+      // Eq. (1) inside the target: alpha_d H(pi_d) and alpha_c H(pi_c), one sample of a'_c.
+      const Tensor v_next =
+          (pi_d * (q_next - alpha_d * log_pi_d)).sum(-1) - alpha_c * a2.log_prob;  // [B]
+      y = r + *gamma_ * (1.0 - done) * v_next;
+    }
+    const Tensor in = torch::cat({s, a_c}, 1);
+    const Tensor q1 = q1_->forward(in).gather(1, a_d).squeeze(1);
+    const Tensor q2 = q2_->forward(in).gather(1, a_d).squeeze(1);
+    const Tensor critic_loss = F::mse_loss(q1, y) + F::mse_loss(q2, y);
+    critic_opt_->zero_grad();
+    critic_loss.backward();
+    critic_opt_->step();
+
+    // ---- actor: the exact expectation over a_d, a reparameterised a_c ----
+    const ActorImpl::Out now = actor_->forward(s);
+    const Tensor log_pi_d = torch::log_softmax(now.logits, -1);
+    const Tensor pi_d = log_pi_d.exp();
+    const learning::SquashedSample a_new = learning::squashedGaussian(
+        now.mean, now.log_std, learning::standardNormal(b, 4, train_rng_));
+    const Tensor in_new = torch::cat({s, a_new.action}, 1);
+    const Tensor q_new = torch::min(q1_->forward(in_new), q2_->forward(in_new));  // [B, N]
+    const Tensor actor_loss =
+        ((pi_d * (alpha_d * log_pi_d - q_new)).sum(-1) + alpha_c * a_new.log_prob).mean();
+    actor_opt_->zero_grad();
+    actor_loss.backward();
+    actor_opt_->step();
+    // The actor's backward also filled the critics' gradients; the next critic step zeroes them.
+
+    // ---- temperatures, each toward its own target entropy ----
+    const Tensor entropy_d = -(pi_d * log_pi_d).sum(-1).detach();  // [B]
+    const Tensor entropy_c = -a_new.log_prob.detach();             // [B], one-sample estimate
+    if (*autotune_alpha_d_ != 0) {
+      const double target_d =
+          *target_entropy_d_ratio_ * std::log(static_cast<double>(num_objects_));
+      const Tensor loss = (log_alpha_d_ * (entropy_d - target_d)).mean();
+      alpha_d_opt_->zero_grad();
+      loss.backward();
+      alpha_d_opt_->step();
+    }
+    if (*autotune_alpha_c_ != 0) {
+      const Tensor loss = (log_alpha_c_ * (entropy_c - *target_entropy_c_)).mean();
+      alpha_c_opt_->zero_grad();
+      loss.backward();
+      alpha_c_opt_->step();
+    }
+
+    learning::polyakUpdate(*q1_target_, *q1_, *tau_);
+    learning::polyakUpdate(*q2_target_, *q2_, *tau_);
+    ++updates_;
+    last_.updated = true;
+    last_.critic_loss = critic_loss.item<double>();
+    last_.actor_loss = actor_loss.item<double>();
+    last_.alpha_d = std::exp(log_alpha_d_.item<double>());
+    last_.alpha_c = std::exp(log_alpha_c_.item<double>());
+  }
+
+  // Settings (pointers into the parameter table, which declareParam keeps stable).
+  double *hidden_units_, *hidden_layers_, *gamma_, *tau_, *lr_actor_, *lr_critic_, *lr_alpha_,
+      *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *alpha_d_init_,
+      *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_, *target_entropy_d_ratio_,
+      *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_;
+
+  int num_objects_ = 0;
+  Actor actor_{nullptr};
+  learning::Mlp q1_{nullptr}, q2_{nullptr}, q1_target_{nullptr}, q2_target_{nullptr};
+  Tensor log_alpha_d_, log_alpha_c_;
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_d_opt_, alpha_c_opt_;
+  ReplayBuffer replay_;
+  ReplayBatch batch_;
+  std::mt19937_64 train_rng_, act_rng_;
+  int64_t env_steps_ = 0, updates_ = 0;
+  LearnStats last_;
+  std::vector<float> last_state_;
+};
+
+}  // namespace
+
+ORTAMP_REGISTER_AGENT(HybridSac, "hybrid_sac",
+                      "hybrid SAC, the paper's method (learned; loads results/models)");
+
+}  // namespace ortamp

@@ -1,0 +1,244 @@
+#include "agents/learning/torch_support.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "sim/errors.h"
+#include "sim/json_io.h"
+#include "sim/random.h"
+
+namespace ortamp::learning {
+
+void useOneTorchThread() {
+  at::set_num_threads(1);
+  // The inter-op pool can be sized only once per process, before it is first used.
+  static const bool once = [] {
+    try {
+      at::set_num_interop_threads(1);
+    } catch (const c10::Error&) {
+    }
+    return true;
+  }();
+  (void)once;
+}
+
+MlpImpl::MlpImpl(int64_t inputs, int64_t hidden_units, int hidden_layers, int64_t outputs) {
+  int64_t width = inputs;
+  for (int l = 0; l < hidden_layers; ++l) {
+    net_->push_back(torch::nn::Linear(width, hidden_units));
+    net_->push_back(torch::nn::ReLU());
+    width = hidden_units;
+  }
+  net_->push_back(torch::nn::Linear(width, outputs));
+  register_module("net", net_);
+}
+
+torch::Tensor MlpImpl::forward(torch::Tensor x) { return net_->forward(x); }
+
+torch::Tensor normalLogProb(const torch::Tensor& x, const torch::Tensor& mean,
+                            const torch::Tensor& log_std) {
+  const double log_sqrt_2pi = 0.5 * std::log(2.0 * M_PI);
+  const torch::Tensor z = (x - mean) * torch::exp(-log_std);
+  return -0.5 * z * z - log_std - log_sqrt_2pi;
+}
+
+torch::Tensor tanhLogDetJacobian(const torch::Tensor& u) {
+  return 2.0 * (std::log(2.0) - u - torch::nn::functional::softplus(-2.0 * u));
+}
+
+SquashedSample squashedGaussian(const torch::Tensor& mean, const torch::Tensor& log_std,
+                                const torch::Tensor& eps) {
+  const torch::Tensor u = mean + torch::exp(log_std) * eps;
+  SquashedSample s;
+  s.action = torch::tanh(u);
+  s.log_prob = (normalLogProb(u, mean, log_std) - tanhLogDetJacobian(u)).sum(-1);
+  return s;
+}
+
+torch::Tensor standardNormal(int64_t rows, int64_t cols, std::mt19937_64& rng) {
+  std::vector<float> v(static_cast<size_t>(rows * cols));
+  for (size_t i = 0; i < v.size(); i += 2) {
+    // Box-Muller: two independent normals from two uniforms; 1 - u keeps the log finite.
+    const double r = std::sqrt(-2.0 * std::log(1.0 - unitInterval(rng)));
+    const double t = 2.0 * M_PI * unitInterval(rng);
+    v[i] = static_cast<float>(r * std::cos(t));
+    if (i + 1 < v.size()) v[i + 1] = static_cast<float>(r * std::sin(t));
+  }
+  return torch::from_blob(v.data(), {rows, cols}, torch::kFloat32).clone();
+}
+
+int sampleCategorical(const float* probs, int n, std::mt19937_64& rng) {
+  const double u = unitInterval(rng);
+  double total = 0;
+  for (int k = 0; k < n; ++k) total += static_cast<double>(probs[k]);
+  double cumulative = 0;
+  for (int k = 0; k < n; ++k) {
+    cumulative += static_cast<double>(probs[k]);
+    if (u * total < cumulative) return k;
+  }
+  return n - 1;  // rounding left the last sliver uncovered
+}
+
+void polyakUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau) {
+  torch::NoGradGuard no_grad;
+  const auto src = source.parameters();
+  auto dst = target.parameters();
+  for (size_t i = 0; i < dst.size(); ++i) dst[i].mul_(1.0 - tau).add_(src[i], tau);
+}
+
+void hardUpdate(torch::nn::Module& target, const torch::nn::Module& source) {
+  torch::NoGradGuard no_grad;
+  const auto src = source.parameters();
+  auto dst = target.parameters();
+  for (size_t i = 0; i < dst.size(); ++i) dst[i].copy_(src[i]);
+}
+
+// ---- files ----
+
+namespace {
+const char* kFormat = "ortamp-learned-1";
+}
+
+void failRead(const std::string& path, const std::string& what) {
+  std::string line = what.substr(0, what.find('\n'));
+  throw UserError(path + ": not a usable file of this agent (" + line + ")");
+}
+
+void writeString(torch::serialize::OutputArchive& a, const std::string& key, const std::string& s) {
+  a.write(key, c10::IValue(s));
+}
+
+std::string readString(torch::serialize::InputArchive& a, const std::string& key) {
+  c10::IValue v;
+  a.read(key, v);
+  if (!v.isString()) throw c10::Error({__func__, __FILE__, __LINE__}, "'" + key + "' is no text");
+  return v.toStringRef();
+}
+
+void writeFloats(torch::serialize::OutputArchive& a, const std::string& key,
+                 const std::vector<float>& v) {
+  std::vector<float> copy = v;
+  a.write(
+      key,
+      torch::from_blob(copy.data(), {static_cast<int64_t>(copy.size())}, torch::kFloat32).clone());
+}
+
+std::vector<float> readFloats(torch::serialize::InputArchive& a, const std::string& key) {
+  torch::Tensor t;
+  a.read(key, t);
+  t = t.contiguous().to(torch::kFloat32);
+  return std::vector<float>(t.data_ptr<float>(), t.data_ptr<float>() + t.numel());
+}
+
+void writeInts(torch::serialize::OutputArchive& a, const std::string& key,
+               const std::vector<int64_t>& v) {
+  std::vector<int64_t> copy = v;
+  a.write(
+      key,
+      torch::from_blob(copy.data(), {static_cast<int64_t>(copy.size())}, torch::kInt64).clone());
+}
+
+std::vector<int64_t> readInts(torch::serialize::InputArchive& a, const std::string& key) {
+  torch::Tensor t;
+  a.read(key, t);
+  t = t.contiguous().to(torch::kInt64);
+  return std::vector<int64_t>(t.data_ptr<int64_t>(), t.data_ptr<int64_t>() + t.numel());
+}
+
+void writeRng(torch::serialize::OutputArchive& a, const std::string& key,
+              const std::mt19937_64& r) {
+  std::ostringstream out;
+  out << r;
+  writeString(a, key, out.str());
+}
+
+void readRng(torch::serialize::InputArchive& a, const std::string& key, std::mt19937_64* r) {
+  std::istringstream in(readString(a, key));
+  in >> *r;
+  if (!in) throw c10::Error({__func__, __FILE__, __LINE__}, "'" + key + "' is no generator state");
+}
+
+void writeHeader(torch::serialize::OutputArchive& archive, const FileHeader& header) {
+  writeString(archive, "kind", header.kind);
+  writeString(archive, "agent", header.agent);
+  writeInts(archive, "num_objects", {header.num_objects});
+}
+
+namespace {
+
+// FNV-1a, 64 bits: the file's own check that no byte changed (the zip inside has no checksum
+// LibTorch verifies on read, so a flipped byte in a tensor would load silently).
+uint64_t fnv1a(const std::string& bytes) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+}  // namespace
+
+FileHeader openArchive(torch::serialize::InputArchive& archive, const std::string& path,
+                       const FileHeader& expect) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UserError(path + ": no such file (or not readable)");
+  std::string first;
+  std::getline(in, first);
+  std::stringstream rest;
+  rest << in.rdbuf();
+  const std::string bytes = rest.str();
+  unsigned long long size = 0, hash = 0;
+  char magic[32] = {0};
+  if (std::sscanf(first.c_str(), "%31s %llu %llx", magic, &size, &hash) != 3 ||
+      std::string(magic) != kFormat)
+    throw UserError(path + ": not a " + expect.kind +
+                    " file of ORTAMP-Bench (truncated or corrupt)");
+  if (bytes.size() != size)
+    throw UserError(path + ": cut short or grown (" + std::to_string(bytes.size()) + " of " +
+                    std::to_string(size) + " bytes: truncated or corrupt)");
+  if (fnv1a(bytes) != hash) throw UserError(path + ": its checksum does not match (corrupt)");
+  try {
+    archive.load_from(bytes.data(), bytes.size());
+  } catch (const c10::Error& e) {
+    std::string what = e.what_without_backtrace();
+    throw UserError(path + ": not a readable " + expect.kind +
+                    " file (truncated or corrupt: " + what.substr(0, what.find('\n')) + ")");
+  }
+  FileHeader h;
+  readOrFail(path, [&] {
+    h.kind = readString(archive, "kind");
+    h.agent = readString(archive, "agent");
+    const std::vector<int64_t> n = readInts(archive, "num_objects");
+    if (n.size() != 1) throw c10::Error({__func__, __FILE__, __LINE__}, "bad num_objects");
+    h.num_objects = static_cast<int>(n[0]);
+  });
+  if (h.kind != expect.kind)
+    throw UserError(path + ": a " + h.kind + " file where a " + expect.kind + " is expected" +
+                    (expect.kind == "model" ? " (give the model.pt beside it)" : ""));
+  if (h.agent != expect.agent)
+    throw UserError(path + ": a " + h.kind + " of agent '" + h.agent + "', not of '" +
+                    expect.agent + "'");
+  if (expect.num_objects > 0 && h.num_objects != expect.num_objects)
+    throw UserError(path + ": a " + h.kind + " for N = " + std::to_string(h.num_objects) +
+                    ", not for N = " + std::to_string(expect.num_objects));
+  return h;
+}
+
+void saveArchiveAtomically(torch::serialize::OutputArchive& archive, const std::string& path) {
+  std::ostringstream zip;
+  try {
+    archive.save_to(zip);
+  } catch (const c10::Error& e) {
+    throw UserError(path + ": cannot write (" + std::string(e.what_without_backtrace()) + ")");
+  }
+  const std::string bytes = zip.str();
+  char first[96];
+  std::snprintf(first, sizeof first, "%s %zu %016llx\n", kFormat, bytes.size(),
+                static_cast<unsigned long long>(fnv1a(bytes)));
+  writeFileAtomically(path, first + bytes);
+}
+
+}  // namespace ortamp::learning

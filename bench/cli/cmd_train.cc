@@ -1,0 +1,82 @@
+// `ortamp train`: the shared training loop (agents/learning/trainer.h) for a learned agent.
+#include <cstdio>
+#include <memory>
+
+#include "agents/learning/trainer.h"
+#include "bench/bench_runner.h"
+#include "bench/cli/commands.h"
+#include "bench/cli/instance_source.h"
+#include "sim/errors.h"
+
+namespace ortamp::cli {
+
+Runner addTrainCommand(CLI::App& app) {
+  struct Opts {
+    TrainOptions train;
+    std::vector<std::string> params;
+    bool no_plots = false, quiet = false, screen = false;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("--agent", o->train.agent, "the learned agent to train (see ortamp agents)")
+      ->required();
+  app.add_option("--objects", o->train.num_objects, "N, objects per instance")
+      ->required()
+      ->check(atLeast(1));
+  app.add_option("--steps", o->train.steps,
+                 "environment steps (training stops at the first episode end at or after them)")
+      ->required()
+      ->check(atLeast(1));
+  app.add_option("--seed", o->train.seed, "training seed (instances, planners, networks)")
+      ->required()
+      ->check(seedValue());
+  app.add_option("--out", o->train.out,
+                 "output folder: checkpoint.pt, model.pt, train_log.csv, curves.png")
+      ->required();
+  app.add_flag("--resume", o->train.resume, "continue the run in --out from its last checkpoint");
+  app.add_option("--param", o->params,
+                 "agent setting NAME=VALUE, repeatable (ortamp agents --params)");
+  app.add_option("--checkpoint-seconds", o->train.checkpoint_seconds,
+                 "wall time between checkpoints (default 120)")
+      ->check(positiveNumber());
+  app.add_flag("--screen", o->screen,
+               "keep only instances whose target the real check finds not graspable at the start, "
+               "as in the kept sets (default: the generator's corridor rule alone, 8x cheaper)");
+  app.add_option("--scene", o->train.scene_path,
+                 "scene configuration JSON (default: scenes/default_scene.json)");
+  app.add_flag("--no-plots", o->no_plots, "skip curves.png");
+  app.add_flag("--quiet", o->quiet, "no progress lines on stderr");
+  return [o] {
+    TrainOptions t = o->train;
+    t.plots = !o->no_plots;
+    t.progress = !o->quiet;
+    t.screen = o->screen;
+    checkOutputFolder(t.out, "--out");
+    AgentParams parsed;
+    for (const std::string& p : o->params) {
+      const size_t eq = p.find('='), dot = p.find('.');
+      // NAME=VALUE, or AGENT.NAME=VALUE as the bench takes it.
+      parseParamAssignment(dot != std::string::npos && dot < eq ? p : t.agent + "." + p, "--param",
+                           &parsed);
+    }
+    for (const auto& [agent, values] : parsed) {
+      if (agent != t.agent)
+        throw UserError("--param " + agent + "." + values.begin()->first + ": '" + agent +
+                        "' is not the agent trained (" + t.agent + ")");
+      t.params = values;
+    }
+    t.command_line = "ortamp train --agent " + t.agent + " --objects " +
+                     std::to_string(t.num_objects) + " --steps " + std::to_string(t.steps) +
+                     " --seed " + std::to_string(t.seed) + " --out " + t.out;
+    for (const std::string& p : o->params) t.command_line += " --param " + p;
+    if (o->screen) t.command_line += " --screen";
+    const TrainSummary s = runTraining(t);
+    std::fprintf(stderr,
+                 "trained %s for N = %d: %lld steps, %d episodes, success %.0f%% over the last "
+                 "100, %.0f s; wrote %s/{model.pt,checkpoint.pt,train_log.csv%s}\n",
+                 t.agent.c_str(), t.num_objects, static_cast<long long>(s.steps), s.episodes,
+                 100 * s.success_last_100, s.seconds, t.out.c_str(), t.plots ? ",curves.png" : "");
+    return 0;
+  };
+}
+
+}  // namespace ortamp::cli

@@ -1,0 +1,347 @@
+// The learned agents' shared pieces and hybrid SAC: the distributions against hand-computed
+// values, the replay buffer, model and checkpoint files (round trips and every refusal), and the
+// training loop's repeatability and resume.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "agents/learning/learning_agent.h"
+#include "agents/learning/replay_buffer.h"
+#include "agents/learning/torch_support.h"
+#include "agents/learning/trainer.h"
+#include "sim/env.h"
+#include "tests/test_support.h"
+
+namespace ortamp {
+namespace {
+
+using testing_support::expectUserError;
+
+std::unique_ptr<LearningAgent> makeLearned(const std::string& name) {
+  std::unique_ptr<Agent> a = AgentRegistry::instance().make(name);
+  auto* l = dynamic_cast<LearningAgent*>(a.get());
+  EXPECT_NE(l, nullptr) << name << " is not a LearningAgent";
+  a.release();
+  return std::unique_ptr<LearningAgent>(l);
+}
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// ---- distributions ----
+
+TEST(Distributions, NormalLogDensityMatchesHandValues) {
+  // log N(0.5; 0, 1) = -0.125 - log sqrt(2 pi)
+  const double log_sqrt_2pi = 0.9189385332046727;
+  auto lp =
+      learning::normalLogProb(torch::tensor({0.5}), torch::tensor({0.0}), torch::tensor({0.0}));
+  EXPECT_NEAR(lp.item<double>(), -0.125 - log_sqrt_2pi, 1e-6);
+  // x = 1, mean = -1, std = 2: z = 1, so -0.5 - log 2 - log sqrt(2 pi)
+  lp = learning::normalLogProb(torch::tensor({1.0}), torch::tensor({-1.0}),
+                               torch::tensor({std::log(2.0)}));
+  EXPECT_NEAR(lp.item<double>(), -0.5 - std::log(2.0) - log_sqrt_2pi, 1e-6);
+}
+
+TEST(Distributions, TanhCorrectionIsLogOneMinusTanhSquaredAndStaysFinite) {
+  for (double u : {0.0, 0.5, -1.3, 3.0}) {
+    const double expect = std::log(1.0 - std::tanh(u) * std::tanh(u));
+    EXPECT_NEAR(learning::tanhLogDetJacobian(torch::tensor({u})).item<double>(), expect, 1e-5) << u;
+  }
+  // Where tanh rounds to 1 in float, the closed form still gives 2 (log 2 - |u|).
+  const double far = learning::tanhLogDetJacobian(torch::tensor({20.0})).item<double>();
+  EXPECT_NEAR(far, 2.0 * (std::log(2.0) - 20.0), 1e-4);
+}
+
+TEST(Distributions, SquashedGaussianSumsOverTheActionAxis) {
+  // eps = 0, mean = 0, std = 1: a = 0, log pi = 4 log N(0; 0, 1), no squashing correction.
+  const auto s =
+      learning::squashedGaussian(torch::zeros({1, 4}), torch::zeros({1, 4}), torch::zeros({1, 4}));
+  EXPECT_EQ(s.log_prob.sizes().vec(), std::vector<int64_t>({1}));
+  EXPECT_NEAR(s.log_prob.item<double>(), -4 * 0.9189385332046727, 1e-5);
+  // mean = 0.5, eps = 1, std = e^-1: u = 0.5 + e^-1.
+  const double u = 0.5 + std::exp(-1.0);
+  const auto t = learning::squashedGaussian(torch::full({1, 1}, 0.5), torch::full({1, 1}, -1.0),
+                                            torch::ones({1, 1}));
+  EXPECT_NEAR(t.action.item<double>(), std::tanh(u), 1e-6);
+  const double expect =
+      -0.5 + 1.0 - 0.9189385332046727 - std::log(1.0 - std::tanh(u) * std::tanh(u));
+  EXPECT_NEAR(t.log_prob.item<double>(), expect, 1e-5);
+}
+
+TEST(Distributions, CategoricalDrawsFollowTheProbabilitiesAndRepeatUnderASeed) {
+  const float probs[4] = {0.2f, 0.5f, 0.0f, 0.3f};
+  std::mt19937_64 rng(5);
+  int count[4] = {0, 0, 0, 0};
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) ++count[learning::sampleCategorical(probs, 4, rng)];
+  EXPECT_NEAR(count[0] / double(n), 0.2, 0.01);
+  EXPECT_NEAR(count[1] / double(n), 0.5, 0.01);
+  EXPECT_EQ(count[2], 0) << "a zero-probability choice was drawn";
+  EXPECT_NEAR(count[3] / double(n), 0.3, 0.01);
+  std::mt19937_64 a(9), b(9);
+  for (int i = 0; i < 100; ++i)
+    EXPECT_EQ(learning::sampleCategorical(probs, 4, a), learning::sampleCategorical(probs, 4, b));
+  // log_softmax, as the agent uses it for log pi_d: log(e^1 / (e^1 + e^2 + e^3)).
+  const auto lp = torch::log_softmax(torch::tensor({1.0, 2.0, 3.0}), 0);
+  EXPECT_NEAR(lp[0].item<double>(), 1.0 - std::log(std::exp(1.0) + std::exp(2.0) + std::exp(3.0)),
+              1e-6);
+}
+
+TEST(Distributions, StandardNormalHasUnitMomentsAndRepeats) {
+  std::mt19937_64 rng(3);
+  const torch::Tensor x = learning::standardNormal(2000, 5, rng);
+  EXPECT_NEAR(x.mean().item<double>(), 0.0, 0.03);
+  EXPECT_NEAR(x.std().item<double>(), 1.0, 0.03);
+  std::mt19937_64 a(1), b(1);
+  EXPECT_TRUE(torch::equal(learning::standardNormal(3, 3, a), learning::standardNormal(3, 3, b)));
+}
+
+// ---- replay ----
+
+TEST(ReplayBuffer, KeepsTheNewestTransitionsInARingAndRestoresExactly) {
+  ReplayBuffer buffer(3, 2, 1);
+  for (int i = 0; i < 5; ++i) {
+    const float c = static_cast<float>(i);
+    buffer.add({c, c}, i, &c, 10.f * c, {c + 1, c + 1}, i == 4);
+  }
+  EXPECT_EQ(buffer.size(), 3);
+  std::mt19937_64 rng(1);
+  ReplayBatch batch;
+  buffer.sample(200, rng, &batch);
+  std::set<int> seen;
+  for (int k = 0; k < batch.size; ++k) {
+    const int i = static_cast<int>(batch.discrete[k]);
+    seen.insert(i);
+    EXPECT_EQ(batch.state[2 * k], static_cast<float>(i));
+    EXPECT_EQ(batch.next_state[2 * k + 1], static_cast<float>(i + 1));
+    EXPECT_EQ(batch.reward[k], 10.f * i);
+    EXPECT_EQ(batch.terminal[k], i == 4 ? 1.f : 0.f);
+  }
+  EXPECT_EQ(seen, (std::set<int>{2, 3, 4})) << "the two oldest were not overwritten";
+  ReplayBuffer copy;
+  copy.restore(buffer.storage());
+  std::mt19937_64 r1(7), r2(7);
+  ReplayBatch b1, b2;
+  buffer.sample(10, r1, &b1);
+  copy.sample(10, r2, &b2);
+  EXPECT_EQ(b1.state, b2.state);
+  ReplayBuffer::Storage bad = buffer.storage();
+  bad.reward.pop_back();
+  expectUserError([&] { copy.restore(bad); }, "do not match");
+  expectUserError([&] { buffer.add({1.f}, 0, nullptr, 0.f, {1.f}, false); }, "state of 1");
+}
+
+// ---- hybrid SAC: acting and files ----
+
+class HybridSacFiles : public ::testing::Test {
+ protected:
+  HybridSacFiles()
+      : scene_(testing_support::defaultScene()),
+        env5_(std::make_shared<const World>(scene_, 5)),
+        dir_(testing_support::tempDir("hybrid_sac_files")) {}
+  Observation observe5(uint64_t seed) { return env5_.reset(seed); }
+  SceneConfig scene_;
+  Env env5_;
+  std::string dir_;
+};
+
+TEST_F(HybridSacFiles, ActWithoutAModelOrForAnotherNIsRefused) {
+  auto agent = makeLearned("hybrid_sac");
+  agent->reset(1);
+  const Observation o = observe5(3);
+  expectUserError([&] { agent->act(o); }, "has no model");
+  agent->initialize(10, 1);
+  expectUserError([&] { agent->act(o); }, "the model is for N = 10");
+}
+
+TEST_F(HybridSacFiles, ASavedModelActsExactlyAsTheAgentThatSavedIt) {
+  auto agent = makeLearned("hybrid_sac");
+  agent->initialize(5, 42);
+  agent->save(dir_ + "/model.pt");
+  auto loaded = makeLearned("hybrid_sac");
+  loaded->load(dir_ + "/model.pt");
+  EXPECT_EQ(loaded->numObjects(), 5);
+  for (uint64_t s : {1, 2, 3}) {
+    const Observation o = observe5(s);
+    for (double mode : {0, 1, 2}) {
+      agent->setParam("eval_mode", mode);
+      loaded->setParam("eval_mode", mode);
+      agent->reset(s);
+      loaded->reset(s);
+      const Action a = agent->act(o), b = loaded->act(o);
+      EXPECT_EQ(a.object, b.object);
+      EXPECT_EQ(a.base, b.base);
+      EXPECT_EQ(a.place, b.place);
+      for (double v : {a.base[0], a.base[1], a.place[0], a.place[1]}) {
+        EXPECT_GE(v, -1.0);
+        EXPECT_LE(v, 1.0);
+      }
+    }
+  }
+}
+
+TEST_F(HybridSacFiles, ArgmaxModeResamplesOnlyAfterAnUnchangedState) {
+  auto agent = makeLearned("hybrid_sac");
+  agent->initialize(5, 4);
+  agent->setParam("eval_mode", 1);
+  agent->reset(1);
+  const Observation o = observe5(5);
+  const Action first = agent->act(o);
+  const Action again = agent->act(o);
+  EXPECT_EQ(first.place, again.place) << "argmax is not deterministic";
+  agent->setParam("eval_mode", 2);
+  agent->reset(1);
+  const Action a1 = agent->act(o);
+  const Action a2 = agent->act(o);  // the same state again: the last action failed
+  EXPECT_EQ(a1.place, first.place) << "mode 2 starts with the argmax";
+  EXPECT_NE(a2.place, a1.place) << "mode 2 did not resample after an unchanged state";
+}
+
+TEST_F(HybridSacFiles, DamagedMissingAndForeignFilesAreRefusedWithOneLine) {
+  auto agent = makeLearned("hybrid_sac");
+  agent->initialize(5, 1);
+  const std::string model = dir_ + "/m.pt", ckpt = dir_ + "/c.pt";
+  agent->save(model);
+  agent->saveCheckpoint(ckpt, "{}");
+  auto fresh = makeLearned("hybrid_sac");
+  expectUserError([&] { fresh->load(dir_ + "/none.pt"); }, "no such file");
+  expectUserError([&] { fresh->load(ckpt); }, "a checkpoint file where a model is expected");
+  expectUserError([&] { fresh->loadCheckpoint(model); }, "a model file where a checkpoint");
+  // Cut short, and with bytes flipped in the middle.
+  const std::string bytes = readAll(model);
+  {
+    std::ofstream(dir_ + "/cut.pt", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    expectUserError([&] { fresh->load(dir_ + "/cut.pt"); }, "cut.pt");
+    std::string flipped = bytes;
+    for (size_t i = bytes.size() / 3; i < bytes.size() / 3 + 64; ++i) flipped[i] ^= 0x5a;
+    std::ofstream(dir_ + "/flip.pt", std::ios::binary) << flipped;
+    expectUserError([&] { fresh->load(dir_ + "/flip.pt"); }, "flip.pt");
+    std::ofstream(dir_ + "/text.pt") << "not a model\n";
+    expectUserError([&] { fresh->load(dir_ + "/text.pt"); }, "truncated or corrupt");
+  }
+  // Another agent's file (a header naming another agent).
+  {
+    torch::serialize::OutputArchive a;
+    learning::writeHeader(a, {"model", "dore", 5});
+    learning::saveArchiveAtomically(a, dir_ + "/dore.pt");
+    expectUserError([&] { fresh->load(dir_ + "/dore.pt"); },
+                    "of agent 'dore', not of 'hybrid_sac'");
+  }
+  // A failed load leaves no model behind to act with.
+  EXPECT_EQ(fresh->numObjects(), 0);
+}
+
+// ---- the training loop ----
+
+class Training : public ::testing::Test {
+ protected:
+  TrainOptions small(const std::string& out, int64_t steps) {
+    TrainOptions t;
+    t.agent = "hybrid_sac";
+    t.num_objects = 3;
+    t.steps = steps;
+    t.seed = 17;
+    t.out = out;
+    t.progress = false;
+    t.plots = false;
+    t.params = {{"hidden_units", 16}, {"batch_size", 8}, {"learning_starts", 40}};
+    return t;
+  }
+  std::string dir_ = testing_support::tempDir("training");
+};
+
+TEST_F(Training, TwoRunsWithTheSameSeedGiveIdenticalLogsAndAResumedRunContinuesExactly) {
+  const TrainSummary a = runTraining(small(dir_ + "/a", 160));
+  runTraining(small(dir_ + "/b", 160));
+  EXPECT_GE(a.steps, 160);
+  EXPECT_GT(a.episodes, 10);
+  const std::string log_a = readAll(dir_ + "/a/train_log.csv");
+  EXPECT_EQ(log_a, readAll(dir_ + "/b/train_log.csv"));
+  // Losses were logged after learning started, and they are not constant.
+  std::istringstream rows(log_a);
+  std::string line;
+  std::set<std::string> losses;
+  std::getline(rows, line);
+  while (std::getline(rows, line)) {
+    std::vector<std::string> cols;
+    std::stringstream fields(line);
+    for (std::string f; std::getline(fields, f, ',');) cols.push_back(f);
+    ASSERT_EQ(cols.size(), 10u) << line;
+    if (cols[7] != "0") losses.insert(cols[7] + "," + cols[8]);  // critic_loss, actor_loss
+  }
+  EXPECT_GT(losses.size(), 5u) << "no learning logged";
+
+  // Stop at 80, then resume to 160: the same log as the uninterrupted run.
+  runTraining(small(dir_ + "/c", 80));
+  TrainOptions more = small(dir_ + "/c", 160);
+  more.resume = true;
+  runTraining(more);
+  EXPECT_EQ(readAll(dir_ + "/c/train_log.csv"), log_a);
+  EXPECT_EQ(readAll(dir_ + "/c/model.pt").size(), readAll(dir_ + "/a/model.pt").size());
+  // The final models act the same.
+  auto ma = makeLearned("hybrid_sac"), mc = makeLearned("hybrid_sac");
+  ma->load(dir_ + "/a/model.pt");
+  mc->load(dir_ + "/c/model.pt");
+  Env env(std::make_shared<const World>(testing_support::defaultScene(), 3));
+  const Observation o = env.reset(5);
+  ma->reset(1);
+  mc->reset(1);
+  EXPECT_EQ(ma->act(o).place, mc->act(o).place);
+}
+
+TEST_F(Training, BadInputIsRefusedAndNothingIsOverwritten) {
+  runTraining(small(dir_ + "/run", 60));
+  const std::string log = readAll(dir_ + "/run/train_log.csv");
+  const std::string ckpt = readAll(dir_ + "/run/checkpoint.pt");
+  expectUserError([&] { runTraining(small(dir_ + "/run", 60)); }, "already holds a training run");
+  TrainOptions other_n = small(dir_ + "/run", 120);
+  other_n.resume = true;
+  other_n.num_objects = 4;
+  expectUserError([&] { runTraining(other_n); }, "a checkpoint for N = 3, not for --objects 4");
+  TrainOptions other_seed = small(dir_ + "/run", 120);
+  other_seed.resume = true;
+  other_seed.seed = 18;
+  expectUserError([&] { runTraining(other_seed); }, "trained with --seed 17");
+  TrainOptions other_param = small(dir_ + "/run", 120);
+  other_param.resume = true;
+  other_param.params["batch_size"] = 16;
+  expectUserError([&] { runTraining(other_param); }, "trained with batch_size = 8");
+  TrainOptions unknown = small(dir_ + "/x", 60);
+  unknown.params["no_such"] = 1;
+  expectUserError([&] { runTraining(unknown); }, "has no parameter 'no_such'");
+  TrainOptions not_learned = small(dir_ + "/y", 60);
+  not_learned.agent = "vfh_plus";
+  not_learned.params.clear();
+  expectUserError([&] { runTraining(not_learned); }, "not a learned agent (learned agents: ");
+  TrainOptions no_ckpt = small(dir_ + "/empty", 60);
+  no_ckpt.resume = true;
+  expectUserError([&] { runTraining(no_ckpt); }, "no checkpoint to resume from");
+  // A truncated checkpoint: refused on resume, the log untouched.
+  {
+    std::ofstream(dir_ + "/run/checkpoint.pt", std::ios::binary) << ckpt.substr(0, 1000);
+    TrainOptions r = small(dir_ + "/run", 120);
+    r.resume = true;
+    expectUserError([&] { runTraining(r); }, "checkpoint.pt");
+  }
+  EXPECT_EQ(readAll(dir_ + "/run/train_log.csv"), log);
+  EXPECT_EQ(::access((dir_ + "/x").c_str(), F_OK), -1) << "a refused run made its folder";
+}
+
+TEST(TrainingSeeds, TrainingInstancesAreNotTheBenchSets) {
+  // The kept sets' instances are drawn from instanceSeed(2023, N, i); training draws its own.
+  for (int i = 0; i < 100; ++i)
+    for (int k = 0; k < 100; ++k)
+      ASSERT_NE(trainingInstanceSeed(2023, 5, i), instanceSeed(2023, 5, k));
+  EXPECT_NE(trainingInstanceSeed(1, 5, 0), trainingInstanceSeed(1, 5, 1));
+  EXPECT_NE(trainingInstanceSeed(1, 5, 0), trainingInstanceSeed(2, 5, 0));
+}
+
+}  // namespace
+}  // namespace ortamp
