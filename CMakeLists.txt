@@ -145,5 +145,5 @@ ortamp_test(test_learning ortamp_agents)
 # ---- micro benchmarks ----
 add_executable(bench_micro bench/micro/bench_micro.cc)
 ortamp_target_defaults(bench_micro)
-target_link_libraries(bench_micro PRIVATE ortamp_sim benchmark::benchmark)
+target_link_libraries(bench_micro PRIVATE ortamp_sim ortamp_agents benchmark::benchmark)
 target_compile_definitions(bench_micro PRIVATE ORTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -29,6 +29,7 @@
 // overrides any of them.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -85,6 +86,52 @@ class ActorImpl : public torch::nn::Module {
   torch::nn::Linear logits_{nullptr}, mean_{nullptr}, log_std_{nullptr};
 };
 TORCH_MODULE(Actor);
+
+// The actor's weights as plain floats, for act: a batch-1 forward in loops costs a few
+// microseconds where LibTorch's per-operator dispatch costs tens (act's budget is 50 us at N = 15).
+struct PlainActor {
+  struct Layer {
+    int inputs = 0, outputs = 0;
+    std::vector<float> weight;  // outputs x inputs, row-major (LibTorch's Linear layout)
+    std::vector<float> bias;
+    void apply(const std::vector<float>& x, std::vector<float>* y) const {
+      y->assign(bias.begin(), bias.end());
+      for (int o = 0; o < outputs; ++o) {
+        const float* w = weight.data() + static_cast<size_t>(o) * static_cast<size_t>(inputs);
+        float sum = 0;
+        for (int i = 0; i < inputs; ++i) sum += w[i] * x[static_cast<size_t>(i)];
+        (*y)[static_cast<size_t>(o)] += sum;
+      }
+    }
+  };
+  std::vector<Layer> trunk;
+  Layer logits, mean, log_std;
+  double log_std_min = 0, log_std_max = 0;
+
+  // From the actor's parameters in registration order: (weight, bias) per trunk layer, then the
+  // logits, mean and log-std heads.
+  static PlainActor from(const torch::nn::Module& actor, int layers, double lo, double hi) {
+    torch::NoGradGuard no_grad;
+    const std::vector<Tensor> p = actor.parameters();
+    const auto layer = [&](size_t k) {
+      Layer l;
+      const Tensor w = p[2 * k].contiguous(), b = p[2 * k + 1].contiguous();
+      l.outputs = static_cast<int>(w.size(0));
+      l.inputs = static_cast<int>(w.size(1));
+      l.weight.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+      l.bias.assign(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
+      return l;
+    };
+    PlainActor a;
+    for (int k = 0; k < layers; ++k) a.trunk.push_back(layer(static_cast<size_t>(k)));
+    a.logits = layer(static_cast<size_t>(layers));
+    a.mean = layer(static_cast<size_t>(layers) + 1);
+    a.log_std = layer(static_cast<size_t>(layers) + 2);
+    a.log_std_min = lo;
+    a.log_std_max = hi;
+    return a;
+  }
+};
 
 // Shapes of every parameter, to refuse a file whose tensors would silently reshape ours.
 std::vector<std::vector<int64_t>> shapes(const torch::nn::Module& m) {
@@ -172,7 +219,7 @@ class HybridSac : public LearningAgent {
     // After a failed step the state is the one the failed action was chosen in.
     const bool repeat = mode == 2 && obs.state == last_state_;
     last_state_ = obs.state;
-    return policyAction(obs, mode == 0 || repeat, act_rng_);
+    return plainAction(obs, mode == 0 || repeat);
   }
 
   Action explore(const Observation& obs) override {
@@ -397,6 +444,7 @@ class HybridSac : public LearningAgent {
 
   // Fresh networks, temperatures and optimizers for N objects.
   void build(int num_objects) {
+    plain_stale_ = true;
     const int hidden = positiveInt(*hidden_units_, "hidden_units");
     const int layers = positiveInt(*hidden_layers_, "hidden_layers");
     if (!(*log_std_min_ < *log_std_max_))
@@ -424,6 +472,71 @@ class HybridSac : public LearningAgent {
                                                         torch::optim::AdamOptions(*lr_alpha_));
     alpha_c_opt_ = std::make_unique<torch::optim::Adam>(std::vector<Tensor>{log_alpha_c_},
                                                         torch::optim::AdamOptions(*lr_alpha_));
+  }
+
+  // act's action, from the plain copy of the actor (refreshed after every change of weights):
+  // the same distribution as policyAction.
+  Action plainAction(const Observation& obs, bool sample) {
+    const bool refreshed = plain_stale_;
+    if (plain_stale_) {
+      plain_ = PlainActor::from(*actor_, positiveInt(*hidden_layers_, "hidden_layers"),
+                                *log_std_min_, *log_std_max_);
+      plain_stale_ = false;
+    }
+    h_ = obs.state;
+    for (const PlainActor::Layer& l : plain_.trunk) {
+      l.apply(h_, &tmp_);
+      for (float& v : tmp_) v = v > 0 ? v : 0;  // ReLU
+      h_.swap(tmp_);
+    }
+    plain_.logits.apply(h_, &logits_);
+    plain_.mean.apply(h_, &mean_);
+    if (refreshed) checkPlainAgainstLibTorch(obs);
+    Action a;
+    double c[kContinuous];
+    if (sample) {
+      plain_.log_std.apply(h_, &log_std_);
+      const float top = *std::max_element(logits_.begin(), logits_.end());
+      probs_.resize(logits_.size());
+      for (size_t k = 0; k < logits_.size(); ++k) probs_[k] = std::exp(logits_[k] - top);
+      a.object = learning::sampleCategorical(probs_.data(), num_objects_, act_rng_);
+      float eps[kContinuous];
+      learning::standardNormals(act_rng_, kContinuous, eps);
+      for (int i = 0; i < kContinuous; ++i) {
+        const double raw = std::tanh(static_cast<double>(log_std_[static_cast<size_t>(i)]));
+        const double log_std =
+            plain_.log_std_min + 0.5 * (plain_.log_std_max - plain_.log_std_min) * (raw + 1.0);
+        c[i] = std::tanh(static_cast<double>(mean_[static_cast<size_t>(i)]) +
+                         std::exp(log_std) * static_cast<double>(eps[i]));
+      }
+    } else {
+      a.object = static_cast<int>(std::max_element(logits_.begin(), logits_.end()) -
+                                  logits_.begin());  // the first maximum, as argmax
+      for (int i = 0; i < kContinuous; ++i)
+        c[i] = std::tanh(static_cast<double>(mean_[static_cast<size_t>(i)]));
+    }
+    a.base = {c[0], c[1]};
+    a.place = {c[2], c[3]};
+    return a;
+  }
+
+  // An invariant, checked once per copy of the weights: the plain forward is the actor's.
+  void checkPlainAgainstLibTorch(const Observation& obs) {
+    torch::InferenceMode no_autograd;
+    const Tensor s = torch::from_blob(const_cast<float*>(obs.state.data()),
+                                      {1, static_cast<int64_t>(obs.state.size())}, torch::kFloat32);
+    const ActorImpl::Out out = actor_->forward(s);
+    const Tensor logits = out.logits.contiguous(), mean = out.mean.contiguous();
+    double worst = 0;
+    for (int k = 0; k < num_objects_; ++k)
+      worst = std::max(worst, std::abs(static_cast<double>(logits.data_ptr<float>()[k] -
+                                                           logits_[static_cast<size_t>(k)])));
+    for (int i = 0; i < kContinuous; ++i)
+      worst = std::max(worst, std::abs(static_cast<double>(mean.data_ptr<float>()[i] -
+                                                           mean_[static_cast<size_t>(i)])));
+    if (!(worst < 1e-3))
+      throw std::logic_error("hybrid_sac: the plain actor differs from LibTorch's by " +
+                             std::to_string(worst) + " (a bug)");
   }
 
   // One action from the actor: sampled (exploring, or resampling after a failure) or the mode.
@@ -520,6 +633,7 @@ class HybridSac : public LearningAgent {
       alpha_c_opt_->step();
     }
 
+    plain_stale_ = true;
     learning::polyakUpdate(*q1_target_, *q1_, *tau_);
     learning::polyakUpdate(*q2_target_, *q2_, *tau_);
     ++updates_;
@@ -547,6 +661,9 @@ class HybridSac : public LearningAgent {
   int64_t env_steps_ = 0, updates_ = 0;
   LearnStats last_;
   std::vector<float> last_state_;
+  PlainActor plain_;
+  bool plain_stale_ = true;
+  std::vector<float> h_, tmp_, logits_, mean_, log_std_, probs_;  // act's buffers, reused
 };
 
 }  // namespace

@@ -313,10 +313,6 @@ std::string modelPath(const BenchOptions& options, const std::string& agent, int
   return dir + "/" + agent + "/" + n + "/model.pt";
 }
 
-namespace {
-
-// A learned agent with its model for N loaded; UserError when the model is missing, damaged or
-// made for another N.
 std::unique_ptr<Agent> makeAgentFor(const BenchOptions& opt, const std::string& name, int n) {
   std::unique_ptr<Agent> agent = AgentRegistry::instance().make(name);
   applyParams(*agent, opt.params);
@@ -334,6 +330,8 @@ std::unique_ptr<Agent> makeAgentFor(const BenchOptions& opt, const std::string& 
   applyParams(*agent, opt.params);  // --param still overrides what the model file stored
   return agent;
 }
+
+namespace {
 
 std::string fileHash(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,10 @@ std::string contentHash(const std::string& text);
 
 // The model a learned agent loads for N objects.
 std::string modelPath(const BenchOptions& options, const std::string& agent, int num_objects);
+
+// The agent `name` with options.params applied; a learned agent with its model for N loaded
+// (UserError when the model is missing, damaged or made for another N).
+std::unique_ptr<Agent> makeAgentFor(const BenchOptions& options, const std::string& name, int n);
 
 // Runs the bench and writes the output folder. Throws UserError for bad options (a learned agent
 // whose model is missing, damaged or for another N among them).

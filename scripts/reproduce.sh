@@ -8,8 +8,19 @@
 #   results/calibration/ reach from the nominal and the best base, the gaps the gripper needs
 #   results/scene/       the exported MJCF of an instance (the scene the checks run on)
 #   results/bench_micro.json  the micro benchmarks (Google Benchmark JSON)
+#   results/models/      the shipped hybrid_sac models (benched as they are; --train retrains them
+#                        first with scripts/train_models.sh, about 30 minutes on 2 cores)
+#   results/eval_mode/   how hybrid_sac acts at evaluation time, three ways, measured
+# Usage: scripts/reproduce.sh [--train]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+retrain=0
+for arg in "$@"; do
+  case "$arg" in
+    --train) retrain=1 ;;
+    *) echo "error: unknown option '$arg' (usage: scripts/reproduce.sh [--train])" >&2; exit 2 ;;
+  esac
+done
 scripts/setup.sh
 scripts/build.sh
 ortamp=build/ortamp
@@ -56,9 +67,16 @@ $ortamp play --instance tests/data/one_blocker_instance.json --actions tests/dat
   --trajectory results/play/one_blocker_trajectory.json > results/play/one_blocker_steps.jsonl.tmp
 mv results/play/one_blocker_steps.jsonl.tmp results/play/one_blocker_steps.jsonl
 
+if [ "$retrain" = 1 ]; then
+  echo "== training the hybrid_sac models (about 30 minutes on 2 cores)" >&2
+  scripts/train_models.sh hybrid_sac
+fi
 echo "== bench: Table 1 and Table 2 (a few minutes on 2 cores)" >&2
-$ortamp bench --agents vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 \
+$ortamp bench --agents hybrid_sac,vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 \
   --jobs "${ORTAMP_JOBS:-$(nproc)}" --overwrite --out results/bench
+
+echo "== hybrid_sac at evaluation time: sample, argmax, argmax with resampling" >&2
+scripts/eval_modes.sh
 
 echo "== one episode as pictures" >&2
 $ortamp render-episode --agent vfh_plus --instance bench/instances/n05.json --index 2 --out results/episode

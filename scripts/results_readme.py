@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Writes results/README.md from what scripts/reproduce.sh produced (the bench's tables are
 copied in, so the page never disagrees with the files next to it)."""
+import csv
 import json
 import os
 import sys
@@ -15,7 +16,7 @@ def read(rel):
 
 summary = json.load(open(os.path.join(root, "bench", "summary.json")))
 rows = []
-for agent in ("vfh_plus", "oracle"):
+for agent in ("hybrid_sac", "vfh_plus", "oracle"):
     for n in ("5", "10", "15"):
         c = summary["agents"].get(agent, {}).get(n)
         if c and c["successes"]:
@@ -85,7 +86,58 @@ micro_rows = "\n".join([
     f"{figure(step, 'ik_per_step')} | |",
     f"| steps per second, random actions, one core | "
     f"{figure('BM_EnvRandomActions/iterations:2000', 'steps_per_s')} | ≥ 400 (goal 1000) |",
+    f"| hybrid_sac act, N = 15, argmax / sample | {figure('BM_HybridSacAct/15/1')} / "
+    f"{figure('BM_HybridSacAct/15/0')} | ≤ 50 µs |",
+    f"| hybrid_sac act, N = 5, argmax | {figure('BM_HybridSacAct/5/1')} | |",
+    f"| hybrid_sac update (critics, actor, temperatures), N = 5 / 15 | "
+    f"{figure('BM_HybridSacUpdate/5')} / {figure('BM_HybridSacUpdate/15')} | |",
 ])
+
+# The shipped learned models: how each was trained, and where it ended.
+paper_steps = {"5": 40000, "10": 60000, "15": 100000}
+model_rows, curve_rows = [], []
+for n in ("05", "10", "15"):
+    d = os.path.join(root, "models", "hybrid_sac", f"n{n}")
+    if not os.path.exists(os.path.join(d, "model.pt")):
+        continue
+    with open(os.path.join(d, "train_log.csv"), newline="") as f:
+        log_rows = list(csv.DictReader(f))
+    rate100 = 100 * sum(int(r["success"]) for r in log_rows[-100:]) / max(len(log_rows[-100:]), 1)
+    rate10 = 100 * sum(int(r["success"]) for r in log_rows[-10:]) / max(len(log_rows[-10:]), 1)
+    done = [line for line in open(os.path.join(d, "train.log")) if line.startswith("trained ")]
+    secs = done[-1].split(", ")[-2] if done else "?"
+    bench = summary["agents"].get("hybrid_sac", {}).get(str(int(n)), {})
+    bench_rate = f"{100 * bench['success_rate']:.0f} %" if bench else "not benched"
+    command = open(os.path.join(d, "command.txt")).read().strip()
+    model_rows.append(
+        f"| {int(n)} | `{command}` | {log_rows[-1]['step']} "
+        f"({paper_steps[str(int(n))] // 1000} K in the paper) | {len(log_rows)} | {secs} | "
+        f"{rate100:.0f} % / {rate10:.0f} % | {bench_rate} |")
+    curve_rows.append(f"| {int(n)} | ![](models/hybrid_sac/n{n}/curves.png) |")
+models_table = (
+    "| N | command | steps | episodes | wall time | training success, last 100 / last 10 "
+    "episodes | bench success (kept set) |\n|---|---|---|---|---|---|---|\n" +
+    "\n".join(model_rows)) if model_rows else "No shipped models yet."
+curves_table = ("| N | Fig. 5 curves: episode length, episode reward, success rate (last 100 and, "
+                "as the paper, last 10 episodes) |\n|---|---|\n" + "\n".join(curve_rows))
+
+# How hybrid_sac acts at evaluation time (scripts/eval_modes.sh).
+eval_table = "Not measured yet."
+eval_path = os.path.join(root, "eval_mode", "summary.csv")
+if os.path.exists(eval_path):
+    with open(eval_path, newline="") as f:
+        er = list(csv.DictReader(f))
+    cells = {(r["set"], r["eval_mode"], r["N"]): f"{100 * float(r['success_rate']):.0f} %"
+             for r in er}
+    names = {"0": "0: sample", "1": "1: argmax",
+             "2": "2: argmax, sample again after an unchanged state"}
+    lines = ["| eval_mode | validation N=5 | N=10 | N=15 | kept sets N=5 | N=10 | N=15 |",
+             "|---|---|---|---|---|---|---|"]
+    for m in ("0", "1", "2"):
+        lines.append(f"| {names[m]} | " + " | ".join(
+            cells.get((s, m, n), "") for s in ("val", "kept") for n in ("5", "10", "15")) + " |")
+    eval_table = "\n".join(lines)
+eval_default = summary.get("params", {}).get("hybrid_sac", {}).get("eval_mode", "?")
 
 cal = json.load(open(os.path.join(root, "calibration", "scene_calibration.json")))
 reach, gaps = cal["reach"], cal["gaps"]
@@ -98,7 +150,7 @@ Timings come from a shared 2-core machine: compare ratios within one run.
 
 ## Table 1 and Table 2 — `results/bench/`
 
-`build/ortamp bench --agents vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 --jobs {summary['jobs']} --overwrite --out results/bench` (`scripts/reproduce.sh` passes `--jobs $(nproc)`; `--overwrite` replaces the previous run's files)
+`build/ortamp bench --agents hybrid_sac,vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 --jobs {summary['jobs']} --overwrite --out results/bench` (`scripts/reproduce.sh` passes `--jobs $(nproc)`; `--overwrite` replaces the previous run's files)
 
 On the 50 kept instances per N (`bench/instances`, seed 2023). Wall time of the whole bench:
 {summary['wall_seconds']:.0f} s with {summary['jobs']} jobs.
@@ -139,8 +191,8 @@ Planning time of successful episodes, median and 90th percentile (ms), from `sum
 |---|---|---|---|
 | # of relocated obstacles | 1.22 (0.51) | 1.70 (1.08) | 2.55 (1.20) |
 
-"Proposed" is the paper's hybrid SAC (not yet in this suite); "Baseline" is its VFH+ baseline,
-our `vfh_plus`. Our instances are harder than the paper's: the target is never graspable at the
+"Proposed" is the paper's hybrid SAC, our `hybrid_sac` (trained here, see below); "Baseline"
+is its VFH+ baseline, our `vfh_plus`. Our instances are harder than the paper's: the target is never graspable at the
 start, the gripper is a Robotiq 2F-85 (knuckles 149 mm wide at full opening), the base at its
 nominal pose reaches only part of the board (see the calibration below), and every motion is
 checked with IK, collision and planning; the oracle row is a floor on how many of them are
@@ -148,6 +200,31 @@ solvable (every success is a plan the environment executed), not a ceiling.
 
 ![planning time](bench/planning_time.png)
 ![attempts](bench/attempts.png)
+
+## hybrid SAC, the paper's method — `results/models/hybrid_sac/`
+
+`agents/hybrid_sac.cc` reads beside Fig. 2 and Eq. (1) of the paper; its hyperparameters are
+`agents/hybrid_sac.json`, the same for every N (as in the paper), each overridable with `--param`.
+Each model was trained on instances drawn freshly from the training seed (never the kept sets) by
+the command beside it (`scripts/train_models.sh`; `scripts/reproduce.sh --train` reruns it), on
+one thread of this 2-core machine. Each folder keeps the progress lines (`train.log`), the log per
+episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:
+
+{models_table}
+
+The step counts are the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps). The
+training success counts sampled actions (exploration); the bench's uses the evaluation rule below.
+
+{curves_table}
+
+**How the agent acts at evaluation time** (`scripts/eval_modes.sh`: the shipped models, 50
+instances per N). A failed step leaves the state unchanged, so a deterministic policy repeats its
+failure until M_a. The choice is made on a validation set screened like the kept sets but drawn
+from seed 7 (`results/eval_mode/validation`), and shown on the kept sets as well. The bench uses
+`eval_mode` = {eval_default}:
+
+{eval_table}
+
 
 ## Scene calibration — `results/calibration/`
 

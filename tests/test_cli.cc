@@ -538,6 +538,20 @@ TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
       {"play --journal ONE --actions ACTIONS --agent random --objects 5", "leave out --actions"},
       {"play --instance ONE --actions ACTIONS --trajectory /nonexistent/t.json",
        "--trajectory /nonexistent/t.json: folder /nonexistent does not exist"},
+      // Training: what is not a learned agent, a parameter it lacks, a resume with nothing there.
+      {"train --agent vfh_plus --objects 5 --steps 10 --seed 1 --out OUT", "not a learned agent"},
+      {"train --agent hybrid_sac --objects 5 --steps 10 --seed 1 --param nope=1 --out OUT",
+       "has no parameter 'nope'"},
+      {"train --agent hybrid_sac --objects 5 --steps 10 --seed 1 --param oracle.x=1 --out OUT",
+       "'oracle' is not the agent trained"},
+      {"train --agent hybrid_sac --objects 5 --steps 10 --seed 1 --resume --out OUT",
+       "no checkpoint to resume from"},
+      {"train --agent hybrid_sac --objects 0 --steps 10 --seed 1 --out OUT", "--objects"},
+      {"train --agent hybrid_sac --objects 5 --steps 10 --seed 1 --out BROKEN",
+       "is a file, not a folder"},
+      {"bench --agents hybrid_sac --models DIR --out OUT", "hybrid_sac needs a model for N = 5"},
+      {"render-episode --agent hybrid_sac --objects 5 --models DIR --out OUT",
+       "hybrid_sac needs a model for N = 5"},
   };
   for (const BadCase& c : cases) {
     std::string args = c.args;

@@ -57,15 +57,19 @@ SquashedSample squashedGaussian(const torch::Tensor& mean, const torch::Tensor& 
   return s;
 }
 
-torch::Tensor standardNormal(int64_t rows, int64_t cols, std::mt19937_64& rng) {
-  std::vector<float> v(static_cast<size_t>(rows * cols));
-  for (size_t i = 0; i < v.size(); i += 2) {
+void standardNormals(std::mt19937_64& rng, int count, float* out) {
+  for (int i = 0; i < count; i += 2) {
     // Box-Muller: two independent normals from two uniforms; 1 - u keeps the log finite.
     const double r = std::sqrt(-2.0 * std::log(1.0 - unitInterval(rng)));
     const double t = 2.0 * M_PI * unitInterval(rng);
-    v[i] = static_cast<float>(r * std::cos(t));
-    if (i + 1 < v.size()) v[i + 1] = static_cast<float>(r * std::sin(t));
+    out[i] = static_cast<float>(r * std::cos(t));
+    if (i + 1 < count) out[i + 1] = static_cast<float>(r * std::sin(t));
   }
+}
+
+torch::Tensor standardNormal(int64_t rows, int64_t cols, std::mt19937_64& rng) {
+  std::vector<float> v(static_cast<size_t>(rows * cols));
+  standardNormals(rng, static_cast<int>(v.size()), v.data());
   return torch::from_blob(v.data(), {rows, cols}, torch::kFloat32).clone();
 }
 

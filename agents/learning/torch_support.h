@@ -50,6 +50,8 @@ SquashedSample squashedGaussian(const torch::Tensor& mean, const torch::Tensor& 
 // Standard normal noise from our own generator (Box-Muller on the portable uniform draws of
 // sim/random.h), so a seeded run is the same on any platform and resumes exactly.
 torch::Tensor standardNormal(int64_t rows, int64_t cols, std::mt19937_64& rng);
+// The same draws into a plain array (act's path, no tensor).
+void standardNormals(std::mt19937_64& rng, int count, float* out);
 
 // A draw from the categorical distribution with the given probabilities (inverse CDF).
 int sampleCategorical(const float* probs, int n, std::mt19937_64& rng);

@@ -73,6 +73,7 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
     int width = 800, height = 600;
     std::string view = "top";
     std::vector<std::string> params;
+    std::string models;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("--agent", o->agent, "agent to run (see ortamp agents)")->required();
@@ -86,20 +87,22 @@ Runner addRenderEpisodeCommand(CLI::App& app) {
   app.add_option("--height", o->height, "frame height (default 600)")->check(CLI::Range(64, 4096));
   app.add_option("--param", o->params,
                  "agent setting AGENT.NAME=VALUE, repeatable (see ortamp agents --params)");
+  app.add_option("--models", o->models,
+                 "learned agents' models: DIR/AGENT/nNN/model.pt (default: results/models)");
   app.add_option("--view", o->view, "top (default: every object visible) or front")
       ->check(CLI::IsMember({"front", "top"}));
   return [o] {
     checkOutputFolder(o->out, "--out");
     const SceneConfig scene = o->scene.load();
     const Instance inst = o->source.load(scene);
-    std::unique_ptr<Agent> agent = AgentRegistry::instance().make(o->agent);
-    AgentParams params;
-    for (const std::string& p : o->params) parseParamAssignment(p, "--param", &params);
-    for (const auto& [name, values] : params)
+    BenchOptions bench;  // how the bench makes an agent: its --param, a learned agent's model
+    bench.models_dir = o->models;
+    for (const std::string& p : o->params) parseParamAssignment(p, "--param", &bench.params);
+    for (const auto& [name, values] : bench.params)
       if (name != o->agent)
         throw UserError("--param " + name + "." + values.begin()->first + ": '" + name +
                         "' is not the --agent");
-    applyParams(*agent, params);
+    std::unique_ptr<Agent> agent = makeAgentFor(bench, o->agent, inst.numObjects());
     makeDirectories(o->out);
     removeStaleFrames(o->out);
     auto world = std::make_shared<const World>(scene, inst.numObjects());

@@ -2,14 +2,17 @@
 //   instance generation N = 15: <= 1 ms; 640 x 480 offscreen render: >= 20 frames/s;
 //   one collision pass over the full scene (robot, shelf, 15 objects): <= 20 us;
 //   a full step of four sub-actions with real checks: median <= 5 ms, p99 <= 50 ms;
-//   one IK solve with a warm start: median <= 100 us; at least 200 steps per second on one core.
+//   one IK solve with a warm start: median <= 100 us; at least 200 steps per second on one core;
+//   hybrid_sac's act at N = 15: <= 50 us on one core (no autograd graph).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "agents/learning/learning_agent.h"
 #include "sim/env.h"
 #include "sim/ik.h"
 #include "sim/instance.h"
@@ -172,5 +175,39 @@ void BM_EnvRandomActions(benchmark::State& state) {
 BENCHMARK(BM_EnvRandomActions)->Unit(benchmark::kMillisecond)->Iterations(2000);
 
 }  // namespace
+
+// hybrid_sac's act: one actor forward on a 2N state (weights as initialised: the cost does not
+// depend on their values). Arg 0: N; arg 1: eval_mode (1 argmax, 0 sample).
+void BM_HybridSacAct(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make("hybrid_sac");
+  auto& learned = dynamic_cast<ortamp::LearningAgent&>(*agent);
+  learned.initialize(n, 1);
+  agent->setParam("eval_mode", static_cast<double>(state.range(1)));
+  ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
+  const ortamp::Observation obs = env.reset(3);
+  agent->reset(1);
+  for (auto _ : state) benchmark::DoNotOptimize(agent->act(obs));
+}
+BENCHMARK(BM_HybridSacAct)
+    ->Args({15, 1})
+    ->Args({15, 0})
+    ->Args({5, 1})
+    ->Unit(benchmark::kMicrosecond);
+
+// One hybrid_sac update (critics, actor, both temperatures, Polyak) with the shipped settings:
+// what a training step costs beside the environment's step.
+void BM_HybridSacUpdate(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make("hybrid_sac");
+  auto& learned = dynamic_cast<ortamp::LearningAgent&>(*agent);
+  agent->setParam("learning_starts", 0);
+  learned.initialize(n, 1);
+  ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
+  const ortamp::Observation obs = env.reset(3);
+  for (int i = 0; i < 1000; ++i) learned.remember(obs, learned.explore(obs), -1.0, obs, false);
+  for (auto _ : state) benchmark::DoNotOptimize(learned.learn());
+}
+BENCHMARK(BM_HybridSacUpdate)->Arg(5)->Arg(15)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Trains the shipped hybrid_sac models (results/models/hybrid_sac/nNN/) with the paper's step
+# counts (Fig. 5: 40 K, 60 K and 100 K steps for N = 5, 10, 15) and the one hyperparameter file
+# agents/hybrid_sac.json. Each folder keeps the exact command (command.txt), the progress lines
+# (train.log), the per-episode log (train_log.csv), the curves (curves.png) and the model.
+# The checkpoints stay beside them but are not committed (they hold the replay buffer).
+# Runs N = 15 on one core and N = 5 then N = 10 on the other; about 30 minutes on 2 cores.
+#   scripts/train_models.sh [AGENT]   (default hybrid_sac)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+agent="${1:-hybrid_sac}"
+seed=1
+train() {
+  local n=$1 steps=$2
+  local dir
+  dir="results/models/$agent/$(printf 'n%02d' "$n")"
+  # A retrain starts afresh (an interrupted one continues with the same command and --resume).
+  rm -rf "$dir"
+  mkdir -p "$dir"
+  local cmd="build/ortamp train --agent $agent --objects $n --steps $steps --seed $seed --out $dir"
+  echo "$cmd" > "$dir/command.txt"
+  $cmd 2> "$dir/train.log"
+  tail -n 1 "$dir/train.log" >&2
+}
+train 15 100000 &
+pid=$!
+train 5 40000
+train 10 60000
+wait "$pid"
