@@ -35,6 +35,7 @@
 #include <memory>
 #include <sstream>
 
+#include "agents/hybrid_sac_losses.h"
 #include "agents/learning/learning_agent.h"
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
@@ -582,15 +583,11 @@ class HybridSac : public LearningAgent {
       torch::NoGradGuard no_grad;
       const ActorImpl::Out next = actor_->forward(s2);
       const Tensor log_pi_d = torch::log_softmax(next.logits, -1);  // [B, N]
-      const Tensor pi_d = log_pi_d.exp();
       const learning::SquashedSample a2 = learning::squashedGaussian(
-          next.mean, next.log_std, learning::standardNormal(b, 4, train_rng_));
+          next.mean, next.log_std, learning::standardNormal(b, kContinuous, train_rng_));
       const Tensor in2 = torch::cat({s2, a2.action}, 1);
       const Tensor q_next = torch::min(q1_target_->forward(in2), q2_target_->forward(in2));
-      // Eq. (1) inside the target: alpha_d H(pi_d) and alpha_c H(pi_c), one sample of a'_c.
-      const Tensor v_next =
-          (pi_d * (q_next - alpha_d * log_pi_d)).sum(-1) - alpha_c * a2.log_prob;  // [B]
-      y = r + *gamma_ * (1.0 - done) * v_next;
+      y = hybrid_sac::softTarget(r, done, *gamma_, log_pi_d, q_next, a2.log_prob, alpha_d, alpha_c);
     }
     const Tensor in = torch::cat({s, a_c}, 1);
     const Tensor q1 = q1_->forward(in).gather(1, a_d).squeeze(1);
@@ -603,13 +600,13 @@ class HybridSac : public LearningAgent {
     // ---- actor: the exact expectation over a_d, a reparameterised a_c ----
     const ActorImpl::Out now = actor_->forward(s);
     const Tensor log_pi_d = torch::log_softmax(now.logits, -1);
-    const Tensor pi_d = log_pi_d.exp();
+    const Tensor pi_d = log_pi_d.exp().detach();
     const learning::SquashedSample a_new = learning::squashedGaussian(
-        now.mean, now.log_std, learning::standardNormal(b, 4, train_rng_));
+        now.mean, now.log_std, learning::standardNormal(b, kContinuous, train_rng_));
     const Tensor in_new = torch::cat({s, a_new.action}, 1);
     const Tensor q_new = torch::min(q1_->forward(in_new), q2_->forward(in_new));  // [B, N]
     const Tensor actor_loss =
-        ((pi_d * (alpha_d * log_pi_d - q_new)).sum(-1) + alpha_c * a_new.log_prob).mean();
+        hybrid_sac::actorLoss(log_pi_d, q_new, a_new.log_prob, alpha_d, alpha_c);
     actor_opt_->zero_grad();
     actor_loss.backward();
     actor_opt_->step();
@@ -620,14 +617,14 @@ class HybridSac : public LearningAgent {
     const Tensor entropy_c = -a_new.log_prob.detach();             // [B], one-sample estimate
     if (*autotune_alpha_d_ != 0) {
       const double target_d =
-          *target_entropy_d_ratio_ * std::log(static_cast<double>(num_objects_));
-      const Tensor loss = (log_alpha_d_ * (entropy_d - target_d)).mean();
+          hybrid_sac::discreteTargetEntropy(*target_entropy_d_ratio_, num_objects_);
+      const Tensor loss = hybrid_sac::temperatureLoss(log_alpha_d_, entropy_d, target_d);
       alpha_d_opt_->zero_grad();
       loss.backward();
       alpha_d_opt_->step();
     }
     if (*autotune_alpha_c_ != 0) {
-      const Tensor loss = (log_alpha_c_ * (entropy_c - *target_entropy_c_)).mean();
+      const Tensor loss = hybrid_sac::temperatureLoss(log_alpha_c_, entropy_c, *target_entropy_c_);
       alpha_c_opt_->zero_grad();
       loss.backward();
       alpha_c_opt_->step();

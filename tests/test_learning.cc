@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "agents/hybrid_sac_losses.h"
 #include "agents/learning/learning_agent.h"
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
@@ -341,6 +342,98 @@ TEST(TrainingSeeds, TrainingInstancesAreNotTheBenchSets) {
       ASSERT_NE(trainingInstanceSeed(2023, 5, i), instanceSeed(2023, 5, k));
   EXPECT_NE(trainingInstanceSeed(1, 5, 0), trainingInstanceSeed(1, 5, 1));
   EXPECT_NE(trainingInstanceSeed(1, 5, 0), trainingInstanceSeed(2, 5, 0));
+}
+
+}  // namespace
+}  // namespace ortamp
+
+namespace ortamp {
+namespace {
+
+// ---- hybrid SAC's losses, against hand-computed values and their gradients ----
+
+// One transition, N = 2: pi_d = (0.25, 0.75), min Q = (1, 2), log pi_c = -1.
+struct HandCase {
+  torch::Tensor log_pi_d = torch::log(torch::tensor({{0.25, 0.75}}, torch::kFloat64));
+  torch::Tensor q = torch::tensor({{1.0, 2.0}}, torch::kFloat64);
+  torch::Tensor log_pi_c = torch::tensor({-1.0}, torch::kFloat64);
+  double alpha_d = 0.5, alpha_c = 0.1;
+};
+
+TEST(HybridSacLosses, TheSoftTargetIsEquationOneInsideTheBellmanBackup) {
+  HandCase h;
+  // V(s') = 0.25 (1 - 0.5 log 0.25) + 0.75 (2 - 0.5 log 0.75) - 0.1 (-1)
+  const double v = 0.25 * (1 - 0.5 * std::log(0.25)) + 0.75 * (2 - 0.5 * std::log(0.75)) + 0.1;
+  const auto y = hybrid_sac::softTarget(torch::tensor({1.0}, torch::kFloat64),
+                                        torch::tensor({0.0}, torch::kFloat64), 0.9, h.log_pi_d, h.q,
+                                        h.log_pi_c, h.alpha_d, h.alpha_c);
+  EXPECT_NEAR(y.item<double>(), 1.0 + 0.9 * v, 1e-12);
+  EXPECT_NEAR(v, 2.131168, 1e-6);
+  // A terminal transition has no future.
+  const auto y_done = hybrid_sac::softTarget(torch::tensor({1.0}, torch::kFloat64),
+                                             torch::tensor({1.0}, torch::kFloat64), 0.9, h.log_pi_d,
+                                             h.q, h.log_pi_c, h.alpha_d, h.alpha_c);
+  EXPECT_DOUBLE_EQ(y_done.item<double>(), 1.0);
+}
+
+TEST(HybridSacLosses, TheActorCountsQOnceAndTheContinuousLogProbOnceUnweighted) {
+  HandCase h;
+  torch::Tensor q = h.q.clone().requires_grad_(true);
+  torch::Tensor log_pi_c = h.log_pi_c.clone().requires_grad_(true);
+  torch::Tensor log_pi_d = h.log_pi_d.clone().requires_grad_(true);
+  const auto loss = hybrid_sac::actorLoss(log_pi_d, q, log_pi_c, h.alpha_d, h.alpha_c);
+  // 0.25 (0.5 log 0.25 - 1) + 0.75 (0.5 log 0.75 - 2) + 0.1 (-1)
+  const double expect = 0.25 * (0.5 * std::log(0.25) - 1) + 0.75 * (0.5 * std::log(0.75) - 2) - 0.1;
+  EXPECT_NEAR(loss.item<double>(), expect, 1e-12);
+  loss.backward();
+  // dL/dQ_k = -pi_d(k): Q enters once (counting it in a continuous term too would double it).
+  EXPECT_NEAR(q.grad()[0][0].item<double>(), -0.25, 1e-12);
+  EXPECT_NEAR(q.grad()[0][1].item<double>(), -0.75, 1e-12);
+  // dL/d log pi_c = alpha_c: not weighted by pi_d (that would give alpha_c * sum pi_d^2).
+  EXPECT_NEAR(log_pi_c.grad()[0].item<double>(), h.alpha_c, 1e-12);
+  // dL/d logit-direction: the discrete part is the exact expectation; its gradient w.r.t.
+  // log pi_d(k) is pi_d(k) (alpha_d log pi_d(k) + alpha_d - Q_k).
+  for (int k = 0; k < 2; ++k) {
+    const double p = k == 0 ? 0.25 : 0.75, qk = k == 0 ? 1.0 : 2.0;
+    EXPECT_NEAR(log_pi_d.grad()[0][k].item<double>(),
+                p * (h.alpha_d * std::log(p) + h.alpha_d - qk), 1e-12);
+  }
+}
+
+TEST(HybridSacLosses, TemperatureLossIsScalarAndRaisesAlphaBelowItsTarget) {
+  // B = 3 entropies against a scalar target: one value, not B x dim terms.
+  torch::Tensor log_alpha = torch::zeros({1}, torch::kFloat64).requires_grad_(true);
+  const auto entropy = torch::tensor({0.5, 1.0, 1.5}, torch::kFloat64);
+  const auto loss = hybrid_sac::temperatureLoss(log_alpha, entropy, 2.0);
+  EXPECT_EQ(loss.dim(), 0);
+  loss.backward();
+  // d/d log_alpha = mean(H - target) = -1: gradient descent raises alpha.
+  EXPECT_NEAR(log_alpha.grad().item<double>(), -1.0, 1e-12);
+  EXPECT_NEAR(hybrid_sac::discreteTargetEntropy(0.5, 5), 0.5 * std::log(5.0), 1e-12);
+}
+
+TEST(HybridSacLosses, ResumedTemperaturesAreTheCheckpointsNotTheInitialOnes) {
+  // With both temperatures tuned, a checkpoint taken after updates restores their values.
+  const std::string dir = testing_support::tempDir("hsac_alpha");
+  auto agent = makeLearned("hybrid_sac");
+  agent->setParam("autotune_alpha_d", 1);
+  agent->setParam("learning_starts", 0);
+  agent->setParam("batch_size", 8);
+  agent->setParam("hidden_units", 16);
+  agent->initialize(3, 1);
+  Env env(std::make_shared<const World>(testing_support::defaultScene(), 3));
+  const Observation o = env.reset(2);
+  for (int i = 0; i < 40; ++i) agent->remember(o, agent->explore(o), -1.0, o, false);
+  for (int i = 0; i < 30; ++i) agent->learn();
+  const LearnStats before = agent->current();
+  EXPECT_NE(before.alpha_d, 0.05) << "alpha_d was not tuned";
+  agent->saveCheckpoint(dir + "/c.pt", "{}");
+  auto resumed = makeLearned("hybrid_sac");
+  resumed->loadCheckpoint(dir + "/c.pt");
+  EXPECT_DOUBLE_EQ(resumed->current().alpha_d, before.alpha_d);
+  EXPECT_DOUBLE_EQ(resumed->current().alpha_c, before.alpha_c);
+  // And the next update is the same in both.
+  EXPECT_DOUBLE_EQ(resumed->learn().critic_loss, agent->learn().critic_loss);
 }
 
 }  // namespace
