@@ -24,6 +24,7 @@
 
 #include "agents/agent.h"
 #include "agents/learning/learning_agent.h"
+#include "sim/duration_text.h"
 #include "sim/env.h"
 #include "sim/errors.h"
 #include "sim/instance.h"
@@ -92,18 +93,6 @@ EpisodeRecord runEpisode(Env& env, Agent& agent, const Instance& inst, int n, in
   r.queries = obs.query ? obs.query->queries() : 0;
   r.failures = joinFailures(codes);
   return r;
-}
-
-std::string fmtDuration(double s) {
-  char buf[32];
-  if (s < 60)
-    std::snprintf(buf, sizeof buf, "%.0fs", s);
-  else if (s < 3600)
-    std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600,
-                  (static_cast<int>(s) % 3600) / 60);
-  return buf;
 }
 
 // The bench's own files in an output folder (what --overwrite removes).
@@ -498,7 +487,7 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
                        "[%zu/%zu] %s N=%d #%d: %s, %d attempts, %.0f ms planning  (ETA %s)\n",
                        finished, total, r.agent.c_str(), r.num_objects, r.index,
                        r.success ? "success" : (r.error.empty() ? "failed" : "error"), r.attempts,
-                       r.planning_ms, fmtDuration(eta).c_str());
+                       r.planning_ms, durationText(eta).c_str());
         }
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mutex);

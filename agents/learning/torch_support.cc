@@ -121,34 +121,43 @@ std::string readString(torch::serialize::InputArchive& a, const std::string& key
   return v.toStringRef();
 }
 
+namespace {
+
+// A vector as a 1-D tensor of its element type, and back.
+template <typename T>
+void writeVector(torch::serialize::OutputArchive& a, const std::string& key,
+                 const std::vector<T>& v, torch::ScalarType type) {
+  std::vector<T> copy = v;  // from_blob needs a mutable pointer; clone() owns the result
+  a.write(key, torch::from_blob(copy.data(), {static_cast<int64_t>(copy.size())}, type).clone());
+}
+
+template <typename T>
+std::vector<T> readVector(torch::serialize::InputArchive& a, const std::string& key,
+                          torch::ScalarType type) {
+  torch::Tensor t;
+  a.read(key, t);
+  t = t.contiguous().to(type);
+  return std::vector<T>(t.data_ptr<T>(), t.data_ptr<T>() + t.numel());
+}
+
+}  // namespace
+
 void writeFloats(torch::serialize::OutputArchive& a, const std::string& key,
                  const std::vector<float>& v) {
-  std::vector<float> copy = v;
-  a.write(
-      key,
-      torch::from_blob(copy.data(), {static_cast<int64_t>(copy.size())}, torch::kFloat32).clone());
+  writeVector(a, key, v, torch::kFloat32);
 }
 
 std::vector<float> readFloats(torch::serialize::InputArchive& a, const std::string& key) {
-  torch::Tensor t;
-  a.read(key, t);
-  t = t.contiguous().to(torch::kFloat32);
-  return std::vector<float>(t.data_ptr<float>(), t.data_ptr<float>() + t.numel());
+  return readVector<float>(a, key, torch::kFloat32);
 }
 
 void writeInts(torch::serialize::OutputArchive& a, const std::string& key,
                const std::vector<int64_t>& v) {
-  std::vector<int64_t> copy = v;
-  a.write(
-      key,
-      torch::from_blob(copy.data(), {static_cast<int64_t>(copy.size())}, torch::kInt64).clone());
+  writeVector(a, key, v, torch::kInt64);
 }
 
 std::vector<int64_t> readInts(torch::serialize::InputArchive& a, const std::string& key) {
-  torch::Tensor t;
-  a.read(key, t);
-  t = t.contiguous().to(torch::kInt64);
-  return std::vector<int64_t>(t.data_ptr<int64_t>(), t.data_ptr<int64_t>() + t.numel());
+  return readVector<int64_t>(a, key, torch::kInt64);
 }
 
 void writeRng(torch::serialize::OutputArchive& a, const std::string& key,

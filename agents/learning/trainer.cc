@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "agents/learning/learning_agent.h"
+#include "sim/duration_text.h"
 #include "sim/env.h"
 #include "sim/errors.h"
 #include "sim/instance.h"
@@ -32,19 +33,6 @@ const char* kLogHeader =
 bool fileExists(const std::string& path) {
   struct stat st;
   return ::stat(path.c_str(), &st) == 0;
-}
-
-std::string fmtDuration(double s) {
-  char buf[32];
-  if (!std::isfinite(s)) return "?";
-  if (s < 60)
-    std::snprintf(buf, sizeof buf, "%.0fs", s);
-  else if (s < 3600)
-    std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600,
-                  (static_cast<int>(s) % 3600) / 60);
-  return buf;
 }
 
 // The loop's own state, saved inside the agent's checkpoint.
@@ -204,7 +192,7 @@ TrainSummary runTraining(const TrainOptions& opt) {
                  opt.agent.c_str(), opt.num_objects, static_cast<long long>(st.step),
                  static_cast<long long>(opt.steps), rate_sps, static_cast<long long>(st.episode),
                  mean(st.recent_reward), 100.0 * rate(st.recent), st.recent.size(), stats.alpha_d,
-                 stats.alpha_c, final_line ? "done" : ("ETA " + fmtDuration(eta)).c_str());
+                 stats.alpha_c, final_line ? "done" : ("ETA " + durationText(eta)).c_str());
     std::fflush(stderr);
   };
 
