@@ -27,23 +27,35 @@ Certificate certifyInstance(Env& env, const Instance& instance, const CertifyOpt
   Observation o = env.reset(instance, c.episode_seed);
   RelocationSearch search(env.world().scene(), options.search);
   int failed_steps = 0;
+  // The plan is played step by step and searched again only after a step failed (RRT-Connect
+  // can miss with the step's own seed what it found with the seed of the search): a search is
+  // the costly part, and a plan's later steps hold on the board they were planned for.
+  std::vector<RelocationStep> plan_steps;
+  size_t next = 0;
   while (!env.done()) {
-    const RelocationPlan plan =
-        search.solve(*o.query, objectsById(o), o.max_actions - o.actions_taken - 1);
-    if (plan.status != SearchStatus::kFound) {
-      c.status = "uncertified";
-      c.note = plan.note;
-      c.actions.clear();
-      return c;
+    if (next >= plan_steps.size()) {
+      const RelocationPlan plan =
+          search.solve(*o.query, objectsById(o), o.max_actions - o.actions_taken - 1);
+      if (plan.status != SearchStatus::kFound) {
+        c.status = "uncertified";
+        c.note = plan.note;
+        c.actions.clear();
+        return c;
+      }
+      plan_steps = plan.steps;
+      next = 0;
     }
-    const RelocationStep& s = plan.steps.front();
+    const RelocationStep s = plan_steps[next++];
     const Action a =
         s.object == 0 ? graspTargetAction(o, s.grasp_base_x_m)
                       : relocationAction(o, s.object, s.spot, s.grasp_base_x_m, s.place_base_x_m);
     const StepResult r = env.step(a);
     c.actions.push_back(
         {static_cast<double>(a.object), a.base[0], a.base[1], a.place[0], a.place[1]});
-    failed_steps += r.info.failure != Failure::kNone;
+    if (r.info.failure != Failure::kNone) {
+      ++failed_steps;
+      plan_steps.clear();
+    }
     if (r.terminated) {
       c.status = "certified";
       c.note = std::to_string(c.actions.size() - 1) + " relocations, " +

@@ -5,8 +5,8 @@
 // check, every approach yaw, the base swept along the rail in base_step_m steps), and the
 // relaxed test (RelocationSearch::provablyUnsolvable) must not prove it unsolvable; a rejected
 // candidate is replaced by the next draw. Certification: the search is run as an episode in the
-// Env (search, play the plan's first step, search again from what happened) with a fixed episode
-// seed; when the target is grasped the actions are the certificate, which `ortamp play
+// Env (search, play the plan step by step, search again after a step that failed) with a fixed
+// episode seed; when the target is grasped the actions are the certificate, which `ortamp play
 // --certificate` replays exactly. Otherwise the instance is "uncertified", with what was tried.
 //
 // Thread rules: the functions build their own Env; call them from any thread.
@@ -21,8 +21,16 @@
 
 namespace ortamp {
 
+// The certificate search: the oracle's rules on twice its per-act budget (a certificate is made
+// once per kept instance, offline; 3000 left a third of the N = 15 plans out of reach).
+inline RelocationSearchOptions certificateSearchOptions() {
+  RelocationSearchOptions o;
+  o.max_queries = 6000;
+  return o;
+}
+
 struct CertifyOptions {
-  RelocationSearchOptions search;    // the certificate search (its max_queries: per step)
+  RelocationSearchOptions search = certificateSearchOptions();  // max_queries: per search
   double screen_base_step_m = 0.02;  // the sweep that decides "graspable at the start"
   int max_candidates = 500;          // draws per instance before giving up
 };

@@ -19,7 +19,7 @@ Runner addInstancesCommand(CLI::App& app) {
     uint64_t seed = 2023;
     std::string out;
     bool allow_graspable = false;
-    int max_queries = 3000;
+    int max_queries = certificateSearchOptions().max_queries;
     SceneOption scene;
   };
   auto o = std::make_shared<Opts>();
@@ -28,7 +28,8 @@ Runner addInstancesCommand(CLI::App& app) {
   app.add_option("--seed", o->seed, "seed of the sets (default 2023)")->check(seedValue());
   app.add_option("--out", o->out, "output folder (one nNN.json per N)")->required();
   app.add_option("--queries", o->max_queries,
-                 "certificate search: feasibility queries per step (default 3000)")
+                 "certificate search: feasibility queries per search (default " +
+                     std::to_string(certificateSearchOptions().max_queries) + ")")
       ->check(atLeast(1));
   app.add_flag("--allow-graspable", o->allow_graspable,
                "geometric draws only: no screening by the real checks, no certificates, the "
