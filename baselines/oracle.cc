@@ -1,14 +1,15 @@
 // `oracle`: the certificate search run as an agent. At every act it searches afresh from the
 // state it is shown (RelocationSearch: iterative deepening over removal orders through the
-// environment's own checks, the base swept along the rail, a spot grid over the whole placeable
-// board, the relaxed test as a proof of unsolvability) and plays the first step of the shortest
-// plan. A step that fails although the search said it would pass (RRT-Connect ran out with that
-// step's seed) is searched and played again: the next step has another seed. With no plan it
-// plays the target's grasp from the front of the rail, which fails honestly, and searches again
-// at the next act; there is no fallback to another agent. What its numbers mean: every success
-// is a plan the environment executed, so its success rate is a floor on what is solvable (the
-// search is complete only within its candidate rules, sim/relocation_search.h); its relocation
-// counts are the fewest its iterative deepening found, not a proven minimum.
+// environment's own checks, then a best-first search, the base swept along the rail, a spot grid
+// over the whole placeable board, the relaxed test as a proof of unsolvability) and plays the
+// first step of the plan found. A step that fails although the search said it would pass
+// (RRT-Connect ran out with that step's seed) is searched and played again: the next step has
+// another seed. With no plan it plays the target's grasp from the front of the rail, which fails
+// honestly, and searches again at the next act; there is no fallback to another agent. What its
+// numbers mean: every success is a plan the environment executed, so its success rate is a floor on
+// what is solvable (the search is complete only within its candidate rules,
+// sim/relocation_search.h); its relocation counts are those of the plans it found (the fewest
+// iterative deepening found, else the best-first search's), not a proven minimum.
 #include <cmath>
 #include <memory>
 
