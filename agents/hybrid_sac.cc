@@ -292,7 +292,7 @@ class HybridSac : public LearningAgent {
     const FileHeader h = learning::openArchive(a, path, {"model", kAgentName, 0});
     std::string params;
     learning::readOrFail(path, [&] { params = learning::readString(a, "params"); });
-    setParamsJson(params, path);
+    setParamsJson(params, path, true);
     build(h.num_objects);
     try {
       loadModule(*actor_, a, "actor", path);
@@ -347,7 +347,7 @@ class HybridSac : public LearningAgent {
       params = learning::readString(a, "params");
       loop = learning::readString(a, "loop");
     });
-    setParamsJson(params, path);
+    setParamsJson(params, path, false);
     build(h.num_objects);
     num_objects_ = 0;  // set again once everything is read
     loadModule(*actor_, a, "actor", path);
@@ -429,8 +429,9 @@ class HybridSac : public LearningAgent {
     return j.dump();
   }
 
-  // The stored parameters replace the current ones (a model is used as it was trained).
-  void setParamsJson(const std::string& text, const std::string& path) {
+  // The stored parameters replace the current ones (a model is used as it was trained), except
+  // eval_mode for a model: how to act is an evaluation choice (the agent's default or --param).
+  void setParamsJson(const std::string& text, const std::string& path, bool keep_eval_mode) {
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(text);
@@ -440,6 +441,7 @@ class HybridSac : public LearningAgent {
     for (const auto& [key, v] : j.items()) {
       if (!hasParam(key) || !v.is_number())
         learning::failRead(path, "unknown parameter '" + key + "'");
+      if (keep_eval_mode && key == "eval_mode") continue;
       setParam(key, v.get<double>());
     }
   }
