@@ -105,7 +105,7 @@ for n in ("05", "10", "15"):
     rate100 = 100 * sum(int(r["success"]) for r in log_rows[-100:]) / max(len(log_rows[-100:]), 1)
     rate10 = 100 * sum(int(r["success"]) for r in log_rows[-10:]) / max(len(log_rows[-10:]), 1)
     done = [line for line in open(os.path.join(d, "train.log")) if line.startswith("trained ")]
-    secs = done[-1].split(", ")[-2] if done else "?"
+    secs = done[-1].split(", ")[-1].split(";")[0] if done else "?"
     bench = summary["agents"].get("hybrid_sac", {}).get(str(int(n)), {})
     bench_rate = f"{100 * bench['success_rate']:.0f} %" if bench else "not benched"
     command = open(os.path.join(d, "command.txt")).read().strip()
@@ -138,6 +138,18 @@ if os.path.exists(eval_path):
             cells.get((s, m, n), "") for s in ("val", "kept") for n in ("5", "10", "15")) + " |")
     eval_table = "\n".join(lines)
 eval_default = summary.get("params", {}).get("hybrid_sac", {}).get("eval_mode", "?")
+if isinstance(eval_default, float) and eval_default.is_integer():
+    eval_default = int(eval_default)
+# The floor (the paper's hybrid SAC), against what the bench measured.
+paper_success = {"5": 92, "10": 86, "15": 66}
+target_cells = []
+for n in ("5", "10", "15"):
+    c = summary["agents"].get("hybrid_sac", {}).get(n)
+    if c:
+        got = 100 * c["success_rate"]
+        target_cells.append(f"N = {n}: {got:.0f} % against the paper's {paper_success[n]} % "
+                            f"({'met' if got >= paper_success[n] else 'missed'})")
+targets_line = "; ".join(target_cells) if target_cells else "not benched"
 
 cal = json.load(open(os.path.join(root, "calibration", "scene_calibration.json")))
 reach, gaps = cal["reach"], cal["gaps"]
@@ -214,6 +226,7 @@ episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:
 
 The step counts are the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps). The
 training success counts sampled actions (exploration); the bench's uses the evaluation rule below.
+Success on the kept sets, the paper's figures as the floor: {targets_line}.
 
 {curves_table}
 
