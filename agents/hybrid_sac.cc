@@ -134,31 +134,6 @@ struct PlainActor {
   }
 };
 
-// Shapes of every parameter, to refuse a file whose tensors would silently reshape ours.
-std::vector<std::vector<int64_t>> shapes(const torch::nn::Module& m) {
-  std::vector<std::vector<int64_t>> out;
-  for (const Tensor& p : m.parameters()) out.push_back(p.sizes().vec());
-  return out;
-}
-
-void loadModule(torch::nn::Module& m, torch::serialize::InputArchive& archive,
-                const std::string& key, const std::string& path) {
-  const auto before = shapes(m);
-  learning::readOrFail(path, [&] {
-    torch::serialize::InputArchive nested;
-    archive.read(key, nested);
-    m.load(nested);
-  });
-  if (shapes(m) != before) learning::failRead(path, "'" + key + "' has other layer sizes");
-}
-
-void saveModule(const torch::nn::Module& m, torch::serialize::OutputArchive& archive,
-                const std::string& key) {
-  torch::serialize::OutputArchive nested;
-  m.save(nested);
-  archive.write(key, nested);
-}
-
 class HybridSac : public LearningAgent {
  public:
   HybridSac() {
@@ -282,7 +257,7 @@ class HybridSac : public LearningAgent {
     torch::serialize::OutputArchive a;
     learning::writeHeader(a, {"model", kAgentName, num_objects_});
     learning::writeString(a, "params", paramsJson());
-    saveModule(*actor_, a, "actor");
+    learning::saveModule(*actor_, a, "actor");
     learning::saveArchiveAtomically(a, path);
   }
 
@@ -295,7 +270,7 @@ class HybridSac : public LearningAgent {
     setParamsJson(params, path, true);
     build(h.num_objects);
     try {
-      loadModule(*actor_, a, "actor", path);
+      learning::loadModule(*actor_, a, "actor", path);
     } catch (...) {
       num_objects_ = 0;
       throw;
@@ -309,11 +284,11 @@ class HybridSac : public LearningAgent {
     learning::writeHeader(a, {"checkpoint", kAgentName, num_objects_});
     learning::writeString(a, "params", paramsJson());
     learning::writeString(a, "loop", loop_state);
-    saveModule(*actor_, a, "actor");
-    saveModule(*q1_, a, "q1");
-    saveModule(*q2_, a, "q2");
-    saveModule(*q1_target_, a, "q1_target");
-    saveModule(*q2_target_, a, "q2_target");
+    learning::saveModule(*actor_, a, "actor");
+    learning::saveModule(*q1_, a, "q1");
+    learning::saveModule(*q2_, a, "q2");
+    learning::saveModule(*q1_target_, a, "q1_target");
+    learning::saveModule(*q2_target_, a, "q2_target");
     a.write("log_alpha_d", log_alpha_d_.detach().clone());
     a.write("log_alpha_c", log_alpha_c_.detach().clone());
     const auto opt = [&](const torch::optim::Optimizer& o, const char* key) {
@@ -350,11 +325,11 @@ class HybridSac : public LearningAgent {
     setParamsJson(params, path, false);
     build(h.num_objects);
     num_objects_ = 0;  // set again once everything is read
-    loadModule(*actor_, a, "actor", path);
-    loadModule(*q1_, a, "q1", path);
-    loadModule(*q2_, a, "q2", path);
-    loadModule(*q1_target_, a, "q1_target", path);
-    loadModule(*q2_target_, a, "q2_target", path);
+    learning::loadModule(*actor_, a, "actor", path);
+    learning::loadModule(*q1_, a, "q1", path);
+    learning::loadModule(*q2_, a, "q2", path);
+    learning::loadModule(*q1_target_, a, "q1_target", path);
+    learning::loadModule(*q2_target_, a, "q2_target", path);
     ReplayBuffer::Storage r;
     learning::readOrFail(path, [&] {
       torch::NoGradGuard no_grad;

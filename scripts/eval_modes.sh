@@ -9,16 +9,17 @@ cd "$(dirname "$0")/.."
 ortamp=build/ortamp
 out=results/eval_mode
 mkdir -p "$out"
-$ortamp instances --objects 5,10,15 --count 50 --seed 7 --queries 1 --out "$out/validation" \
-  2> /dev/null
+# Progress goes to a log; on a failure the log is shown and the script stops.
+run() { "$@" 2> "$out/stderr.log" || { cat "$out/stderr.log" >&2; exit 1; }; }
+run $ortamp instances --objects 5,10,15 --count 50 --seed 7 --queries 1 --out "$out/validation"
 echo "set,eval_mode,N,successes,episodes,success_rate" > "$out/summary.csv.tmp"
 for mode in 0 1 2; do
   for set in val kept; do
     instances=()
     if [ "$set" = val ]; then instances=(--instances "$out/validation"); fi
-    $ortamp bench --agents hybrid_sac --param "hybrid_sac.eval_mode=$mode" "${instances[@]}" \
+    run $ortamp bench --agents hybrid_sac --param "hybrid_sac.eval_mode=$mode" "${instances[@]}" \
       --objects 5,10,15 --episodes 50 --jobs "${ORTAMP_JOBS:-$(nproc)}" --no-plots --overwrite \
-      --out "$out/${set}_mode$mode" 2> /dev/null
+      --out "$out/${set}_mode$mode"
     /usr/bin/python3 - "$out/${set}_mode$mode/summary.json" "$set" "$mode" >> "$out/summary.csv.tmp" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))["agents"]["hybrid_sac"]
@@ -29,4 +30,5 @@ PY
   done
 done
 mv "$out/summary.csv.tmp" "$out/summary.csv"
+rm -f "$out/stderr.log"
 cat "$out/summary.csv" >&2

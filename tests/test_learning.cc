@@ -14,6 +14,7 @@
 #include "agents/learning/torch_support.h"
 #include "agents/learning/trainer.h"
 #include "sim/env.h"
+#include "sim/instance.h"
 #include "tests/test_support.h"
 
 namespace ortamp {
@@ -285,7 +286,9 @@ TEST_F(Training, TwoRunsWithTheSameSeedGiveIdenticalLogsAndAResumedRunContinuesE
   more.resume = true;
   runTraining(more);
   EXPECT_EQ(readAll(dir_ + "/c/train_log.csv"), log_a);
-  EXPECT_EQ(readAll(dir_ + "/c/model.pt").size(), readAll(dir_ + "/a/model.pt").size());
+  EXPECT_EQ(readAll(dir_ + "/c/model.pt"), readAll(dir_ + "/a/model.pt"))
+      << "the resumed run's model differs from the uninterrupted run's";
+  EXPECT_EQ(readAll(dir_ + "/a/model.pt"), readAll(dir_ + "/b/model.pt"));
   // The final models act the same.
   auto ma = makeLearned("hybrid_sac"), mc = makeLearned("hybrid_sac");
   ma->load(dir_ + "/a/model.pt");
@@ -336,12 +339,29 @@ TEST_F(Training, BadInputIsRefusedAndNothingIsOverwritten) {
 }
 
 TEST(TrainingSeeds, TrainingInstancesAreNotTheBenchSets) {
-  // The kept sets' instances are drawn from instanceSeed(2023, N, i); training draws its own.
-  for (int i = 0; i < 100; ++i)
-    for (int k = 0; k < 100; ++k)
-      ASSERT_NE(trainingInstanceSeed(2023, 5, i), instanceSeed(2023, 5, k));
-  EXPECT_NE(trainingInstanceSeed(1, 5, 0), trainingInstanceSeed(1, 5, 1));
-  EXPECT_NE(trainingInstanceSeed(1, 5, 0), trainingInstanceSeed(2, 5, 0));
+  // The first training draws, for the shipped models' seed and for the kept sets' own seed, hold
+  // none of the kept N = 5 instances (compared by their objects' positions).
+  const SceneConfig scene = testing_support::defaultScene();
+  const InstanceSet kept =
+      readInstanceSetFile(scene, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json");
+  std::set<std::vector<double>> kept_positions;
+  for (const Instance& inst : kept.instances) {
+    std::vector<double> xy;
+    for (const ObjectXY& o : inst.objects) xy.insert(xy.end(), {o.x_m, o.y_m});
+    kept_positions.insert(xy);
+  }
+  ASSERT_EQ(kept_positions.size(), 50u);
+  std::set<uint64_t> seeds;
+  for (uint64_t seed : {1ULL, 2023ULL})
+    for (int64_t episode = 0; episode < 300; ++episode) {
+      seeds.insert(trainingInstanceSeed(seed, 5, episode));
+      const Instance inst = generateInstance(scene, 5, trainingInstanceSeed(seed, 5, episode));
+      std::vector<double> xy;
+      for (const ObjectXY& o : inst.objects) xy.insert(xy.end(), {o.x_m, o.y_m});
+      ASSERT_EQ(kept_positions.count(xy), 0u)
+          << "training draw " << episode << " of seed " << seed << " is a kept instance";
+    }
+  EXPECT_EQ(seeds.size(), 600u) << "training draws repeat an instance seed";
 }
 
 }  // namespace

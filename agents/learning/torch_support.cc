@@ -173,6 +173,32 @@ void readRng(torch::serialize::InputArchive& a, const std::string& key, std::mt1
   if (!in) throw c10::Error({__func__, __FILE__, __LINE__}, "'" + key + "' is no generator state");
 }
 
+namespace {
+std::vector<std::vector<int64_t>> shapes(const torch::nn::Module& m) {
+  std::vector<std::vector<int64_t>> out;
+  for (const torch::Tensor& p : m.parameters()) out.push_back(p.sizes().vec());
+  return out;
+}
+}  // namespace
+
+void saveModule(const torch::nn::Module& m, torch::serialize::OutputArchive& archive,
+                const std::string& key) {
+  torch::serialize::OutputArchive nested;
+  m.save(nested);
+  archive.write(key, nested);
+}
+
+void loadModule(torch::nn::Module& m, torch::serialize::InputArchive& archive,
+                const std::string& key, const std::string& path) {
+  const auto before = shapes(m);
+  readOrFail(path, [&] {
+    torch::serialize::InputArchive nested;
+    archive.read(key, nested);
+    m.load(nested);
+  });
+  if (shapes(m) != before) failRead(path, "'" + key + "' has other layer sizes");
+}
+
 void writeHeader(torch::serialize::OutputArchive& archive, const FileHeader& header) {
   writeString(archive, "kind", header.kind);
   writeString(archive, "agent", header.agent);

@@ -91,6 +91,13 @@ std::vector<int64_t> readInts(torch::serialize::InputArchive& a, const std::stri
 void writeRng(torch::serialize::OutputArchive& a, const std::string& key, const std::mt19937_64& r);
 void readRng(torch::serialize::InputArchive& a, const std::string& key, std::mt19937_64* r);
 
+// A module's parameters as a nested archive under `key`, and back. Loading refuses (UserError
+// naming `path`) a missing key and tensors of other shapes, which would silently reshape ours.
+void saveModule(const torch::nn::Module& m, torch::serialize::OutputArchive& archive,
+                const std::string& key);
+void loadModule(torch::nn::Module& m, torch::serialize::InputArchive& archive,
+                const std::string& key, const std::string& path);
+
 // Runs `read` on an open archive; a missing key or a tensor of the wrong shape (a damaged file or
 // one of another architecture) becomes a UserError naming `path`.
 template <typename F>

@@ -1,5 +1,5 @@
 // The training loop the learned agents share (`ortamp train`): episodes on instances freshly
-// generated from the training seed (never the kept bench/instances, the test set), one
+// generated from the training seed (never the kept sets the bench compares agents on), one
 // transition into the agent's replay and its due updates per environment step, progress on
 // stderr, a CSV log per episode, the Fig. 5 curves, checkpoints every few minutes and at the end.
 //
@@ -38,7 +38,8 @@ struct TrainOptions {
   // Keep only instances whose target is not graspable at the start by the environment's real
   // check (as in the kept sets; their relaxed test is left out, see targetGraspableAtStart).
   // Off by default: the generator's corridor rule alone (the paper trained on random
-  // configurations), since the real check costs about 30 ms per draw, ~10x an episode at N = 5.
+  // configurations), since the real check costs about 30 ms per draw, about 4x a whole episode of
+  // random actions at N = 5 (measured with `ortamp train`, 2000 steps with and without it).
   bool screen = false;
   bool progress = true;
   bool plots = true;

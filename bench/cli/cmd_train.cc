@@ -40,7 +40,8 @@ Runner addTrainCommand(CLI::App& app) {
       ->check(positiveNumber());
   app.add_flag("--screen", o->screen,
                "keep only instances whose target the real check finds not graspable at the start, "
-               "as in the kept sets (default: the generator's corridor rule alone, 8x cheaper)");
+               "as in the kept sets (default: the generator's corridor rule alone; the check costs "
+               "~30 ms per draw)");
   app.add_option("--scene", o->train.scene_path,
                  "scene configuration JSON (default: scenes/default_scene.json)");
   app.add_flag("--no-plots", o->no_plots, "skip curves.png");
