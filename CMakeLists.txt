@@ -5,12 +5,22 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The Python extension modules link the same static libraries, so everything is position
+# independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
 option(ORTAMP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ORTAMP_WERROR "Treat warnings in our own code as errors" OFF)
+# The Python module (python/): off under the sanitizers, whose runtime Python does not load first.
+if(ORTAMP_SANITIZE)
+  set(ORTAMP_PYTHON_DEFAULT OFF)
+else()
+  set(ORTAMP_PYTHON_DEFAULT ON)
+endif()
+option(ORTAMP_PYTHON "Build the Python module ortamp into build/python" ${ORTAMP_PYTHON_DEFAULT})
 
 # Every dependency comes from a Debian 12 package (scripts/setup.sh installs them).
 find_package(mujoco REQUIRED)
@@ -141,6 +151,39 @@ ortamp_test(test_agents ortamp_bench ortamp_agents)
 ortamp_test(test_bench ortamp_bench ortamp_agents GTest::gmock)
 ortamp_test(test_replay ortamp_agents)
 ortamp_test(test_learning ortamp_agents)
+
+# ---- python/: `import ortamp` (pybind11), built into build/python ----
+if(ORTAMP_PYTHON)
+  # Debian's interpreter, which has numpy (python3-numpy); another python3 on PATH may not.
+  set(ORTAMP_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
+  set(PYTHON_EXECUTABLE ${ORTAMP_PYTHON_EXECUTABLE})
+  find_package(pybind11 CONFIG REQUIRED)
+  set(ORTAMP_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/ortamp)
+  pybind11_add_module(ortamp_py_core MODULE NO_EXTRAS python/core_module.cc)
+  pybind11_add_module(ortamp_py_bench MODULE NO_EXTRAS python/bench_module.cc)
+  set_target_properties(ortamp_py_core PROPERTIES OUTPUT_NAME _core)
+  set_target_properties(ortamp_py_bench PROPERTIES OUTPUT_NAME _bench)
+  foreach(t ortamp_py_core ortamp_py_bench)
+    ortamp_target_defaults(${t})
+    set_target_properties(${t} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ORTAMP_PYTHON_DIR})
+  endforeach()
+  target_link_libraries(ortamp_py_core PRIVATE ortamp_sim)
+  target_link_libraries(ortamp_py_bench PRIVATE ortamp_bench ortamp_agents)
+  file(GLOB ORTAMP_PY_SOURCES CONFIGURE_DEPENDS python/ortamp/*.py)
+  set(ORTAMP_PY_COPIES)
+  foreach(f ${ORTAMP_PY_SOURCES})
+    get_filename_component(base ${f} NAME)
+    add_custom_command(OUTPUT ${ORTAMP_PYTHON_DIR}/${base}
+      COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${ORTAMP_PYTHON_DIR}/${base}
+      DEPENDS ${f})
+    list(APPEND ORTAMP_PY_COPIES ${ORTAMP_PYTHON_DIR}/${base})
+  endforeach()
+  add_custom_target(ortamp_python ALL DEPENDS ${ORTAMP_PY_COPIES} ortamp_py_core ortamp_py_bench)
+  add_test(NAME python_module
+    COMMAND ${ORTAMP_PYTHON_EXECUTABLE} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/python -v)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ORTAMP_CLI=$<TARGET_FILE:ortamp>;ORTAMP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
 
 # ---- micro benchmarks ----
 add_executable(bench_micro bench/micro/bench_micro.cc)

@@ -285,7 +285,9 @@ must not prove it unsolvable (the target still not graspable with every obstacle
 move removed); a rejected candidate is replaced by the next draw. Each kept instance is then
 certified by the `oracle`'s search run as an episode through the Env: the actions that grasped the
 target are stored with the episode seed (`ortamp play --instance bench/instances/nNN.json --index I
---certificate` replays them), or the instance is "uncertified" with what the search tried.
+--certificate` replays them; a search that finds no plan is run again with a second and a third
+episode seed, since RRT-Connect's draws decide which relocations it sees as feasible), or the
+instance is "uncertified" with what the search tried.
 
 {certificates}
 

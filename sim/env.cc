@@ -175,7 +175,7 @@ Observation Env::observe() const {
   return o;
 }
 
-StepResult Env::step(const Action& a) {
+void Env::checkAction(const Action& a) const {
   if (!started_) throw UserError("step before reset");
   if (done_) throw UserError("the episode has ended; call reset");
   const int n = world_->numObjects();
@@ -186,6 +186,10 @@ StepResult Env::step(const Action& a) {
   checkUnit(a.base[1], "base_place");
   checkUnit(a.place[0], "place_x");
   checkUnit(a.place[1], "place_y");
+}
+
+StepResult Env::step(const Action& a) {
+  checkAction(a);
 
   const auto t0 = std::chrono::steady_clock::now();
   const EnvConfig& e = world_->scene().env;

@@ -101,6 +101,9 @@ class Env {
   // Throws UserError (the state unchanged) for: no episode, a finished episode, a_d out of
   // range, NaN or infinite values, continuous values outside [-1, 1].
   StepResult step(const Action& action);
+  // The checks step() starts with, alone: throws the UserError step() would, changes nothing
+  // (a vector of environments checks every action before it steps any).
+  void checkAction(const Action& action) const;
 
   // Keep every accepted motion in StepInfo::segments (off by default: it allocates).
   void setRecordMotions(bool on) { record_motions_ = on; }

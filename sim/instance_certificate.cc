@@ -28,13 +28,19 @@ Screening screenInstance(Env& env, const Instance& instance, const CertifyOption
   return Screening::kAccepted;
 }
 
-uint64_t certificateEpisodeSeed(const Instance& instance) {
-  return splitmix64(instance.seed ^ 0xce27f1ca7eULL);
+uint64_t certificateEpisodeSeed(const Instance& instance, int attempt) {
+  uint64_t seed = splitmix64(instance.seed ^ 0xce27f1ca7eULL);
+  for (int k = 0; k < attempt; ++k) seed = splitmix64(seed);
+  return seed;
 }
 
-Certificate certifyInstance(Env& env, const Instance& instance, const CertifyOptions& options) {
+namespace {
+
+// One certificate episode with one episode seed.
+Certificate certifyWithSeed(Env& env, const Instance& instance, const CertifyOptions& options,
+                            uint64_t episode_seed) {
   Certificate c;
-  c.episode_seed = certificateEpisodeSeed(instance);
+  c.episode_seed = episode_seed;
   Observation o = env.reset(instance, c.episode_seed);
   RelocationSearch search(env.world().scene(), options.search);
   int failed_steps = 0;
@@ -79,6 +85,28 @@ Certificate certifyInstance(Env& env, const Instance& instance, const CertifyOpt
   c.note = "the plans' steps failed until the action limit";
   c.actions.clear();
   return c;
+}
+
+}  // namespace
+
+Certificate certifyInstance(Env& env, const Instance& instance, const CertifyOptions& options) {
+  if (options.episode_seeds < 1)
+    throw UserError("a certificate needs at least 1 episode seed, got " +
+                    std::to_string(options.episode_seeds));
+  // An uncertified instance reports its first seed's episode, with how many seeds were tried.
+  Certificate first;
+  for (int k = 0; k < options.episode_seeds; ++k) {
+    Certificate c = certifyWithSeed(env, instance, options, certificateEpisodeSeed(instance, k));
+    if (c.certified()) {
+      if (k > 0)
+        c.note += " (episode seed " + std::to_string(k + 1) + " of " +
+                  std::to_string(options.episode_seeds) + ")";
+      return c;
+    }
+    if (k == 0) first = c;
+  }
+  first.note += "; " + std::to_string(options.episode_seeds) + " episode seeds tried";
+  return first;
 }
 
 InstanceSet generateCertifiedSet(const SceneConfig& scene, int num_objects, int count,

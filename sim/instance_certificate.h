@@ -33,6 +33,11 @@ struct CertifyOptions {
   RelocationSearchOptions search = certificateSearchOptions();  // max_queries: per search
   double screen_base_step_m = 0.02;  // the sweep that decides "graspable at the start"
   int max_candidates = 500;          // draws per instance before giving up
+  // Episode seeds tried per instance, each a fresh certificate episode: RRT-Connect's draws
+  // decide which relocations the search sees as feasible, and a plan one seed misses within the
+  // budget another finds (the oracle, run with the bench's seeds, solved 4 of the 16 N = 15
+  // instances a single seed left uncertified). The certificate stores the seed it used.
+  int episode_seeds = 3;
 };
 
 enum class Screening { kAccepted, kGraspableAtStart, kUnsolvable };
@@ -42,8 +47,9 @@ Screening screenInstance(Env& env, const Instance& instance, const CertifyOption
 // and rejects nothing at the default generation gap, see results/instances/instances.log).
 bool targetGraspableAtStart(Env& env, const Instance& instance, const CertifyOptions& options);
 
-// The episode seed a certificate is made and replayed with.
-uint64_t certificateEpisodeSeed(const Instance& instance);
+// The episode seed of a certificate's try `attempt` (0, 1, ...); a certificate stores the one it
+// was made, and is replayed, with.
+uint64_t certificateEpisodeSeed(const Instance& instance, int attempt = 0);
 
 Certificate certifyInstance(Env& env, const Instance& instance, const CertifyOptions& options);
 

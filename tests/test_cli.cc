@@ -507,6 +507,7 @@ TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
       {"render-episode --agent nope --objects 5 --out OUT", "unknown agent 'nope'"},
       // Ranges in words, not CLI11's 300 digits; no seed wraps to 2^64 - 1.
       {"instances --count -3 --out OUT", "--count: must be at least 1, got -3"},
+      {"instances --episode-seeds 0 --out OUT", "--episode-seeds: must be at least 1, got 0"},
       {"bench --agents random --jobs 0 --out OUT", "--jobs: must be at least 1, got 0"},
       {"render --instance BENCH --index -1 --out x.png", "--index: must be at least 0, got -1"},
       {"render --objects 5 --distance -1 --out x.png", "--distance: must be greater than 0"},

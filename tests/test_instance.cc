@@ -97,6 +97,35 @@ TEST(Instance, KeptTargetsAreBlockedAndCertificatesReplay) {
   EXPECT_GE(replayed, 5);
 }
 
+// A certificate is made with one of the first `episode_seeds` seeds of its instance, and says
+// which (the seed goes into the file, so `play --certificate` replays the episode); at N = 15 some
+// plans were found only with a later seed, which is why more than one is tried.
+TEST(Instance, CertificatesUseTheFirstEpisodeSeedsOfTheirInstance) {
+  const SceneConfig scene = defaultScene();
+  const InstanceSet kept = readInstanceSetFile(
+      scene, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/" + instanceSetFileName(15));
+  const int tries = CertifyOptions().episode_seeds;
+  EXPECT_GE(tries, 2);
+  int later_seed = 0;
+  for (const Instance& inst : kept.instances) {
+    if (!inst.certificate.certified()) {
+      EXPECT_EQ(inst.certificate.episode_seed, certificateEpisodeSeed(inst, 0));
+      continue;
+    }
+    int k = 0;
+    while (k < tries && certificateEpisodeSeed(inst, k) != inst.certificate.episode_seed) ++k;
+    EXPECT_LT(k, tries) << "instance seed " << inst.seed;
+    if (k > 0) ++later_seed;
+  }
+  EXPECT_GT(later_seed, 0);
+  EXPECT_NE(certificateEpisodeSeed(kept.instances[0], 0),
+            certificateEpisodeSeed(kept.instances[0], 1));
+  CertifyOptions none;
+  none.episode_seeds = 0;
+  Env env(std::make_shared<const World>(scene, 15));
+  EXPECT_THROW(certifyInstance(env, kept.instances[0], none), UserError);
+}
+
 // The relaxed test proves a hand-made instance unsolvable: the target against the side wall
 // closer than a finger fits, no obstacle to blame.
 TEST(Instance, RelaxedTestProvesAWallLockedTargetUnsolvable) {

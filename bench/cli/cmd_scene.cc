@@ -20,6 +20,7 @@ Runner addInstancesCommand(CLI::App& app) {
     std::string out;
     bool allow_graspable = false;
     int max_queries = certificateSearchOptions().max_queries;
+    int episode_seeds = CertifyOptions().episode_seeds;
     SceneOption scene;
   };
   auto o = std::make_shared<Opts>();
@@ -30,6 +31,11 @@ Runner addInstancesCommand(CLI::App& app) {
   app.add_option("--queries", o->max_queries,
                  "certificate search: feasibility queries per search (default " +
                      std::to_string(certificateSearchOptions().max_queries) + ")")
+      ->check(atLeast(1));
+  app.add_option("--episode-seeds", o->episode_seeds,
+                 "certificate search: episode seeds tried per instance before it is called "
+                 "uncertified (default " +
+                     std::to_string(CertifyOptions().episode_seeds) + ")")
       ->check(atLeast(1));
   app.add_flag("--allow-graspable", o->allow_graspable,
                "geometric draws only: no screening by the real checks, no certificates, the "
@@ -59,6 +65,7 @@ Runner addInstancesCommand(CLI::App& app) {
         } else {
           CertifyOptions copt;
           copt.search.max_queries = o->max_queries;
+          copt.episode_seeds = o->episode_seeds;
           CertifiedSetStats st;
           set = generateCertifiedSet(
               scene, n, o->count, o->seed, copt, &st, [&](int i, const Instance& inst) {
