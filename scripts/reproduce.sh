@@ -11,6 +11,7 @@
 #   results/models/      the shipped hybrid_sac models (benched as they are; --train retrains them
 #                        first with scripts/train_models.sh, about 30 minutes on 2 cores)
 #   results/eval_mode/   how hybrid_sac acts at evaluation time, three ways, measured
+#   results/python/      the Python module's speed figures and a Python agent benched beside random
 # Usage: scripts/reproduce.sh [--train]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -80,6 +81,13 @@ scripts/eval_modes.sh
 
 echo "== one episode as pictures" >&2
 $ortamp render-episode --agent vfh_plus --instance bench/instances/n05.json --index 2 --out results/episode
+
+echo "== the Python module: step overhead and VectorEnv throughput (about a minute)" >&2
+mkdir -p results/python
+PYTHONPATH=build/python /usr/bin/python3 scripts/python_bench.py --out results/python/python_bench.json
+PYTHONPATH=build/python /usr/bin/python3 -m ortamp.bench \
+  --agents python:examples/python/random_agent.py:RandomAgent,random --objects 5 --episodes 50 \
+  --overwrite --no-plots --out results/python/bench
 
 echo "== micro benchmarks (about a minute)" >&2
 build/bench_micro --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \

@@ -151,6 +151,45 @@ for n in ("5", "10", "15"):
                             f"({'met' if got >= paper_success[n] else 'missed'})")
 targets_line = "; ".join(target_cells) if target_cells else "not benched"
 
+# The Python module: step overhead, VectorEnv throughput, a Python agent in Table 1.
+python_section = "Not measured (run scripts/reproduce.sh)."
+pb_path = os.path.join(root, "python", "python_bench.json")
+if os.path.exists(pb_path):
+    pb = json.load(open(pb_path))
+    t = pb["targets"]
+    over = pb["step_overhead_us_median"]
+    vec_rows = "\n".join(
+        f"| {n} | {v['steps_per_s_1_worker']:.0f} | {v['steps_per_s_2_workers']:.0f} | "
+        f"{v['speedup']:.2f}x | {'met' if v['speedup'] >= t['vector_2_workers_speedup_min'] else 'missed'} |"
+        for n, v in pb["vector"].items())
+    py_table = ""
+    table_path = os.path.join(root, "python", "bench", "table1.md")
+    if os.path.exists(table_path):
+        py_table = ("\n\n`PYTHONPATH=build/python /usr/bin/python3 -m ortamp.bench --agents "
+                    "python:examples/python/random_agent.py:RandomAgent,random --objects 5 --episodes 50 "
+                    "--overwrite --no-plots --out results/python/bench`: the example Python agent "
+                    "(uniform actions, like the C++ `random`) in the same runner, on the kept N = 5 "
+                    "set; its planning time includes the Python call and the conversions.\n\n" +
+                    read(os.path.join("python", "bench", "table1.md")))
+    python_section = f"""`{pb['command']}` (N = {pb['num_objects']}, random actions)
+
+- **Overhead of the Python step over the C++ step: {over:.1f} µs** (median over
+  {len(pb['step_overhead_us_runs'])} runs of {pb['overhead_steps_per_run']} steps; target ≤
+  {t['step_overhead_us_max']} µs: {'met' if over <= t['step_overhead_us_max'] else 'missed'}). Per step: the
+  wall time of `env.step` seen from Python minus the C++ step's own (`info["env_seconds"]`); the
+  median C++ step was {pb['cpp_step_us_median']:.0f} µs (most random actions fail a first check).
+- **VectorEnv, 2 worker threads against 1** (the same envs, seeds and actions; medians of
+  {len(next(iter(pb['vector'].values()))['runs_1_worker'])} interleaved runs of
+  {pb['vector_env_steps_per_run']} env steps; target ≥ {t['vector_2_workers_speedup_min']}x):
+
+| envs n | steps/s, 1 worker | steps/s, 2 workers | speedup | target |
+|---|---|---|---|---|
+{vec_rows}
+
+A batch waits for its slowest step, and random actions make step costs heavy-tailed (most fail at
+once, a few plan arm motions for milliseconds): with 2 envs one slow step leaves the other worker
+idle, so the speedup needs several envs per worker.{py_table}"""
+
 cal = json.load(open(os.path.join(root, "calibration", "scene_calibration.json")))
 reach, gaps = cal["reach"], cal["gaps"]
 
@@ -310,6 +349,10 @@ is red, the obstacles blue. The top view hides the upper board.
 
 Two objects: the target at (1.00, 0.05) and an obstacle 10 cm in front of it. Step 0 moves the
 obstacle aside (all four sub-actions pass), step 1 grasps the target (terminated, reward +10).
+
+## The Python module — `results/python/`
+
+{python_section}
 
 ## Micro benchmarks — `results/bench_micro.json`
 

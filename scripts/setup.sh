@@ -18,6 +18,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev
   python3-matplotlib sqlite3
+  pybind11-dev python3-dev python3-numpy
 )
 
 missing=()
