@@ -151,6 +151,7 @@ ortamp_test(test_agents ortamp_bench ortamp_agents)
 ortamp_test(test_bench ortamp_bench ortamp_agents GTest::gmock)
 ortamp_test(test_replay ortamp_agents)
 ortamp_test(test_learning ortamp_agents)
+ortamp_test(test_dore ortamp_agents)
 
 # ---- python/: `import ortamp` (pybind11), built into build/python ----
 if(ORTAMP_PYTHON)

@@ -31,11 +31,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include "agents/hybrid_sac_losses.h"
+#include "agents/learning/hyperparameters.h"
 #include "agents/learning/learning_agent.h"
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
@@ -138,19 +139,8 @@ class HybridSac : public LearningAgent {
  public:
   HybridSac() {
     const std::string path = std::string(ORTAMP_AGENTS_DIR) + "/hybrid_sac.json";
-    std::ifstream in(path);
-    if (!in) throw UserError(path + ": cannot read the hyperparameter file");
-    nlohmann::json file;
-    try {
-      file = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw UserError(path + ": not valid JSON (" + e.what() + ")");
-    }
-    const auto value = [&](const char* key) {
-      if (!file.contains(key) || !file[key].is_number())
-        throw UserError(path + ": missing the number '" + std::string(key) + "'");
-      return file[key].get<double>();
-    };
+    const nlohmann::json file = learning::readHyperparameterFile(path);
+    const auto value = [&](const char* key) { return learning::hyperparameter(file, path, key); };
 #define ORTAMP_HSAC_PARAM(name, doc) name##_ = &declareParam(#name, value(#name), doc)
     ORTAMP_HSAC_PARAM(hidden_units, "width of every hidden layer (actor trunk and critics)");
     ORTAMP_HSAC_PARAM(hidden_layers, "hidden layers of the actor trunk and of each critic");
@@ -173,8 +163,7 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(log_std_max, "upper bound of the continuous log-std");
     ORTAMP_HSAC_PARAM(eval_mode, "act: 0 sample, 1 argmax, 2 argmax, sample after a failure");
 #undef ORTAMP_HSAC_PARAM
-    for (const auto& [key, v] : file.items())
-      if (!hasParam(key)) throw UserError(path + ": unknown parameter '" + key + "'");
+    learning::refuseUnknownKeys(*this, file, path);
     learning::useOneTorchThread();
   }
 
@@ -302,15 +291,7 @@ class HybridSac : public LearningAgent {
     opt(*alpha_c_opt_, "alpha_c_opt");
     learning::writeRng(a, "train_rng", train_rng_);
     learning::writeInts(a, "counters", {env_steps_, updates_});
-    const ReplayBuffer::Storage& r = replay_.storage();
-    learning::writeInts(a, "replay_dims",
-                        {r.capacity, r.state_dim, r.continuous_dim, r.next, r.size});
-    learning::writeFloats(a, "replay_state", r.state);
-    learning::writeFloats(a, "replay_next_state", r.next_state);
-    learning::writeFloats(a, "replay_continuous", r.continuous);
-    learning::writeFloats(a, "replay_reward", r.reward);
-    learning::writeFloats(a, "replay_terminal", r.terminal);
-    learning::writeInts(a, "replay_discrete", r.discrete);
+    learning::writeReplay(a, replay_);
     learning::saveArchiveAtomically(a, path);
   }
 
@@ -330,7 +311,6 @@ class HybridSac : public LearningAgent {
     learning::loadModule(*q2_, a, "q2", path);
     learning::loadModule(*q1_target_, a, "q1_target", path);
     learning::loadModule(*q2_target_, a, "q2_target", path);
-    ReplayBuffer::Storage r;
     learning::readOrFail(path, [&] {
       torch::NoGradGuard no_grad;
       Tensor t;
@@ -349,37 +329,18 @@ class HybridSac : public LearningAgent {
       opt(*alpha_c_opt_, "alpha_c_opt");
       learning::readRng(a, "train_rng", &train_rng_);
       const std::vector<int64_t> counters = learning::readInts(a, "counters");
-      const std::vector<int64_t> dims = learning::readInts(a, "replay_dims");
-      if (counters.size() != 2 || dims.size() != 5)
-        throw c10::Error({__func__, __FILE__, __LINE__}, "bad counters");
+      if (counters.size() != 2) throw c10::Error({__func__, __FILE__, __LINE__}, "bad counters");
       env_steps_ = counters[0];
       updates_ = counters[1];
-      r.capacity = static_cast<int>(dims[0]);
-      r.state_dim = static_cast<int>(dims[1]);
-      r.continuous_dim = static_cast<int>(dims[2]);
-      r.next = static_cast<int>(dims[3]);
-      r.size = static_cast<int>(dims[4]);
-      r.state = learning::readFloats(a, "replay_state");
-      r.next_state = learning::readFloats(a, "replay_next_state");
-      r.continuous = learning::readFloats(a, "replay_continuous");
-      r.reward = learning::readFloats(a, "replay_reward");
-      r.terminal = learning::readFloats(a, "replay_terminal");
-      r.discrete = learning::readInts(a, "replay_discrete");
     });
-    try {
-      replay_.restore(std::move(r));
-    } catch (const UserError& e) {
-      learning::failRead(path, e.what());
-    }
+    learning::readReplay(a, path, &replay_);
     num_objects_ = h.num_objects;
     return loop;
   }
 
  private:
   static int positiveInt(double v, const char* what) {
-    if (!(v >= 1) || v != std::floor(v) || v > 1e9)
-      throw UserError(std::string("hybrid_sac: ") + what + " must be a positive integer");
-    return static_cast<int>(v);
+    return learning::positiveInt(v, kAgentName, what);
   }
 
   void requireNetworks(const char* what) const {
@@ -398,27 +359,14 @@ class HybridSac : public LearningAgent {
                       ", the episode has N = " + std::to_string(obs.ids.size()));
   }
 
-  std::string paramsJson() const {
-    nlohmann::json j;
-    for (const AgentParam& p : params()) j[p.name] = p.value;
-    return j.dump();
-  }
+  std::string paramsJson() const { return learning::paramsToJson(*this); }
 
   // The stored parameters replace the current ones (a model is used as it was trained), except
   // eval_mode for a model: how to act is an evaluation choice (the agent's default or --param).
   void setParamsJson(const std::string& text, const std::string& path, bool keep_eval_mode) {
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception&) {
-      learning::failRead(path, "its parameters are not JSON");
-    }
-    for (const auto& [key, v] : j.items()) {
-      if (!hasParam(key) || !v.is_number())
-        learning::failRead(path, "unknown parameter '" + key + "'");
-      if (keep_eval_mode && key == "eval_mode") continue;
-      setParam(key, v.get<double>());
-    }
+    learning::paramsFromJson(
+        *this, text, path,
+        keep_eval_mode ? std::set<std::string>{"eval_mode"} : std::set<std::string>{});
   }
 
   // Fresh networks, temperatures and optimizers for N objects.

@@ -280,4 +280,39 @@ void saveArchiveAtomically(torch::serialize::OutputArchive& archive, const std::
   writeFileAtomically(path, first + bytes);
 }
 
+void writeReplay(torch::serialize::OutputArchive& a, const ReplayBuffer& replay) {
+  const ReplayBuffer::Storage& r = replay.storage();
+  writeInts(a, "replay_dims", {r.capacity, r.state_dim, r.continuous_dim, r.next, r.size});
+  writeFloats(a, "replay_state", r.state);
+  writeFloats(a, "replay_next_state", r.next_state);
+  writeFloats(a, "replay_continuous", r.continuous);
+  writeFloats(a, "replay_reward", r.reward);
+  writeFloats(a, "replay_terminal", r.terminal);
+  writeInts(a, "replay_discrete", r.discrete);
+}
+
+void readReplay(torch::serialize::InputArchive& a, const std::string& path, ReplayBuffer* replay) {
+  ReplayBuffer::Storage r;
+  readOrFail(path, [&] {
+    const std::vector<int64_t> dims = readInts(a, "replay_dims");
+    if (dims.size() != 5) throw c10::Error({__func__, __FILE__, __LINE__}, "bad replay dims");
+    r.capacity = static_cast<int>(dims[0]);
+    r.state_dim = static_cast<int>(dims[1]);
+    r.continuous_dim = static_cast<int>(dims[2]);
+    r.next = static_cast<int>(dims[3]);
+    r.size = static_cast<int>(dims[4]);
+    r.state = readFloats(a, "replay_state");
+    r.next_state = readFloats(a, "replay_next_state");
+    r.continuous = readFloats(a, "replay_continuous");
+    r.reward = readFloats(a, "replay_reward");
+    r.terminal = readFloats(a, "replay_terminal");
+    r.discrete = readInts(a, "replay_discrete");
+  });
+  try {
+    replay->restore(std::move(r));
+  } catch (const UserError& e) {
+    failRead(path, e.what());
+  }
+}
+
 }  // namespace ortamp::learning

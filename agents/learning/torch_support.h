@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "agents/learning/replay_buffer.h"
+
 namespace ortamp::learning {
 
 // Call before any torch work: one intra-op thread (two made a batch-256 step ~3x slower here),
@@ -97,6 +99,11 @@ void saveModule(const torch::nn::Module& m, torch::serialize::OutputArchive& arc
                 const std::string& key);
 void loadModule(torch::nn::Module& m, torch::serialize::InputArchive& archive,
                 const std::string& key, const std::string& path);
+
+// A replay buffer's whole ring under keys "replay_*", and back (UserError naming `path` for
+// arrays that do not fit together: a damaged checkpoint).
+void writeReplay(torch::serialize::OutputArchive& a, const ReplayBuffer& replay);
+void readReplay(torch::serialize::InputArchive& a, const std::string& path, ReplayBuffer* replay);
 
 // Runs `read` on an open archive; a missing key or a tensor of the wrong shape (a damaged file or
 // one of another architecture) becomes a UserError naming `path`.

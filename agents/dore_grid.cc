@@ -1,0 +1,101 @@
+#include "agents/dore_grid.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/errors.h"
+
+namespace ortamp::dore {
+
+Grid Grid::fromObservation(const Observation& o, double cell_m, double placement_gap_m) {
+  if (!(cell_m > 0) || !std::isfinite(cell_m))
+    throw UserError("dore: cell_m must be a positive length in metres");
+  if (!(placement_gap_m >= 0)) throw UserError("dore: placement_gap_m must be >= 0");
+  Grid g;
+  g.ws_x_min_m = o.workspace_x_min_m;
+  g.ws_x_max_m = o.workspace_x_max_m;
+  g.ws_y_min_m = o.workspace_y_min_m;
+  g.ws_y_max_m = o.workspace_y_max_m;
+  g.place_x_min_m = o.place_x_min_m;
+  g.place_x_max_m = o.place_x_max_m;
+  g.place_y_min_m = o.place_y_min_m;
+  g.place_y_max_m = o.place_y_max_m;
+  g.cell_m = cell_m;
+  // A cell that the range only grazes (by float rounding) is not a cell.
+  g.rows = static_cast<int>(std::ceil((g.place_x_max_m - g.place_x_min_m) / cell_m - 1e-9));
+  g.cols = static_cast<int>(std::ceil((g.place_y_max_m - g.place_y_min_m) / cell_m - 1e-9));
+  if (g.rows < 1 || g.cols < 1 || g.rows * g.cols > 4096)
+    throw UserError("dore: cell_m " + std::to_string(cell_m) + " gives a " +
+                    std::to_string(g.rows) + " x " + std::to_string(g.cols) +
+                    " grid (1 to 4096 cells allowed)");
+  g.object_radius_m = o.object_radius_m;
+  g.placement_gap_m = placement_gap_m;
+  return g;
+}
+
+int Grid::cellOf(const ObjectXY& p) const {
+  const int r =
+      std::clamp(static_cast<int>(std::floor((p.x_m - place_x_min_m) / cell_m)), 0, rows - 1);
+  const int c =
+      std::clamp(static_cast<int>(std::floor((p.y_m - place_y_min_m) / cell_m)), 0, cols - 1);
+  return r * cols + c;
+}
+
+ObjectXY Grid::cellCentre(int cell) const {
+  return {place_x_min_m + (cell / cols + 0.5) * cell_m,
+          place_y_min_m + (cell % cols + 0.5) * cell_m};
+}
+
+std::vector<ObjectXY> Grid::positions(const std::vector<float>& state) const {
+  std::vector<ObjectXY> out(state.size() / 2);
+  for (size_t i = 0; i < out.size(); ++i) {
+    const double ux = static_cast<double>(state[2 * i]), uy = static_cast<double>(state[2 * i + 1]);
+    out[i].x_m = ws_x_min_m + 0.5 * (ux + 1.0) * (ws_x_max_m - ws_x_min_m);
+    out[i].y_m = ws_y_min_m + 0.5 * (uy + 1.0) * (ws_y_max_m - ws_y_min_m);
+  }
+  return out;
+}
+
+void drawImage(const Grid& g, const std::vector<ObjectXY>& objects, int chosen, float* out) {
+  const int plane = g.cells();
+  std::fill(out, out + (chosen >= 0 ? 3 : 2) * plane, 0.0f);
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const int cell = g.cellOf(objects[i]);
+    out[(i == 0 ? plane : 0) + cell] += 1.0f;
+  }
+  if (chosen >= 0) out[2 * plane + g.cellOf(objects[static_cast<size_t>(chosen)])] = 1.0f;
+}
+
+int objectInCell(const Grid& g, const std::vector<ObjectXY>& objects, int cell) {
+  for (size_t i = 0; i < objects.size(); ++i)
+    if (g.cellOf(objects[i]) == cell) return static_cast<int>(i);
+  return -1;
+}
+
+std::vector<char> objectMask(const Grid& g, const std::vector<ObjectXY>& objects) {
+  std::vector<char> mask(static_cast<size_t>(g.cells()), 0);
+  for (const ObjectXY& p : objects) mask[static_cast<size_t>(g.cellOf(p))] = 1;
+  return mask;
+}
+
+std::vector<char> placementMask(const Grid& g, const std::vector<ObjectXY>& objects, int chosen) {
+  std::vector<char> mask(static_cast<size_t>(g.cells()), 0);
+  const double apart = 2 * g.object_radius_m + g.placement_gap_m;
+  const double eps = 1e-9;
+  for (int cell = 0; cell < g.cells(); ++cell) {
+    const ObjectXY c = g.cellCentre(cell);
+    if (c.x_m < g.place_x_min_m - eps || c.x_m > g.place_x_max_m + eps ||
+        c.y_m < g.place_y_min_m - eps || c.y_m > g.place_y_max_m + eps)
+      continue;
+    bool free = true;
+    for (size_t i = 0; i < objects.size() && free; ++i) {
+      const double d = std::hypot(c.x_m - objects[i].x_m, c.y_m - objects[i].y_m);
+      // eps: a spot exactly at the gap is clear (cell centres carry rounding).
+      free = static_cast<int>(i) == chosen ? d >= 2 * g.object_radius_m - eps : d >= apart - eps;
+    }
+    mask[static_cast<size_t>(cell)] = free ? 1 : 0;
+  }
+  return mask;
+}
+
+}  // namespace ortamp::dore

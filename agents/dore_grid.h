@@ -1,0 +1,58 @@
+// The grid map DORE (Cheong et al. 2021) plans on, kept free of LibTorch so it can be tested
+// alone: the workspace cut into square cells, the occupancy images the two Q-networks read, and
+// the masks of what each may choose.
+//
+//   the grid covers the placement range (the board where a relocation may put an object's centre,
+//   which holds every generated object's centre too); rows along x (depth, from the front), columns
+//   along y; cell (r, c) has index r * cols + c;
+//   channel 0: obstacles (a 1 in the cell of each obstacle's centre), channel 1: the target,
+//   channel 2 (the placement network only): the object chosen to move.
+//
+// Objects are known from the 2N-float state alone (the inverse of the Env's normalisation), so
+// the replay buffer stores states, not images.
+#pragma once
+
+#include <vector>
+
+#include "sim/env.h"
+
+namespace ortamp::dore {
+
+struct Grid {
+  // The workspace, which the state's normalisation refers to.
+  double ws_x_min_m = 0, ws_x_max_m = 0, ws_y_min_m = 0, ws_y_max_m = 0;
+  // The placement range; the grid starts at its corner.
+  double place_x_min_m = 0, place_x_max_m = 0, place_y_min_m = 0, place_y_max_m = 0;
+  double cell_m = 0;
+  int rows = 0, cols = 0;  // ceil(range / cell) along x and y
+  double object_radius_m = 0;
+  double placement_gap_m = 0;  // free gap a placement keeps to every other object
+
+  int cells() const { return rows * cols; }
+  // Throws UserError for a cell size that is not positive or gives more than 4096 cells.
+  static Grid fromObservation(const Observation& o, double cell_m, double placement_gap_m);
+
+  // The cell holding a point (clamped to the grid).
+  int cellOf(const ObjectXY& p) const;
+  ObjectXY cellCentre(int cell) const;
+  // Positions (metres) of the state's objects, in the state's order (target first).
+  std::vector<ObjectXY> positions(const std::vector<float>& state) const;
+};
+
+// Channels 0 and 1 (and 2 with `chosen` >= 0: the object at that state index) of one image,
+// written at `out` (channels x rows x cols floats).
+void drawImage(const Grid& g, const std::vector<ObjectXY>& objects, int chosen, float* out);
+
+// The state index of the object whose centre lies in `cell` (the first in the numbering, so the
+// nearest to the robot where two share a cell), or -1.
+int objectInCell(const Grid& g, const std::vector<ObjectXY>& objects, int cell);
+
+// Which object may be chosen: the cells holding an object's centre.
+std::vector<char> objectMask(const Grid& g, const std::vector<ObjectXY>& objects);
+
+// Where object `chosen` may go: cell centres inside the placement range, clear of every other
+// object by 2 r + placement_gap_m, and not within 2 r of where it stands (a move that moves
+// nothing). May be all zeros.
+std::vector<char> placementMask(const Grid& g, const std::vector<ObjectXY>& objects, int chosen);
+
+}  // namespace ortamp::dore

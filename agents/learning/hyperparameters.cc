@@ -1,0 +1,65 @@
+#include "agents/learning/hyperparameters.h"
+
+#include <cmath>
+#include <fstream>
+
+#include "sim/errors.h"
+
+namespace ortamp::learning {
+
+nlohmann::json readHyperparameterFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UserError(path + ": cannot read the hyperparameter file");
+  nlohmann::json file;
+  try {
+    file = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw UserError(path + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!file.is_object()) throw UserError(path + ": not a JSON object of settings");
+  return file;
+}
+
+double hyperparameter(const nlohmann::json& file, const std::string& path, const std::string& key) {
+  if (!file.contains(key) || !file[key].is_number())
+    throw UserError(path + ": missing the number '" + key + "'");
+  return file[key].get<double>();
+}
+
+void refuseUnknownKeys(const Agent& agent, const nlohmann::json& file, const std::string& path) {
+  for (const auto& [key, v] : file.items())
+    if (!agent.hasParam(key)) throw UserError(path + ": unknown parameter '" + key + "'");
+}
+
+std::string paramsToJson(const Agent& agent) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const AgentParam& p : agent.params()) j[p.name] = p.value;
+  return j.dump();
+}
+
+void paramsFromJson(Agent& agent, const std::string& text, const std::string& path,
+                    const std::set<std::string>& keep) {
+  const auto fail = [&](const std::string& what) {
+    throw UserError(path + ": not a usable file of this agent (" + what + ")");
+  };
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    fail("its parameters are not JSON");
+  }
+  if (!j.is_object()) fail("its parameters are not a JSON object");
+  for (const auto& [key, v] : j.items()) {
+    if (!agent.hasParam(key) || !v.is_number()) fail("unknown parameter '" + key + "'");
+    if (keep.count(key)) continue;
+    agent.setParam(key, v.get<double>());
+  }
+}
+
+int positiveInt(double value, const std::string& agent, const std::string& what) {
+  if (!(value >= 1) || value != std::floor(value) || value > 1e9)
+    throw UserError(agent + ": " + what + " must be a positive integer");
+  return static_cast<int>(value);
+}
+
+}  // namespace ortamp::learning

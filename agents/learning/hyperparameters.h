@@ -1,0 +1,34 @@
+// A learned agent's settings: read from its hyperparameter file (agents/<agent>.json, the same for
+// every N), declared as the agent's named parameters, stored in its model and checkpoint files
+// as JSON and restored from them.
+//
+// Thread rules: none (plain functions over the caller's objects).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <set>
+#include <string>
+
+#include "agents/agent.h"
+
+namespace ortamp::learning {
+
+// The file's JSON object; UserError naming the file when it is missing or not JSON.
+nlohmann::json readHyperparameterFile(const std::string& path);
+// The number under `key`; UserError naming the file when it is missing or not a number.
+double hyperparameter(const nlohmann::json& file, const std::string& path, const std::string& key);
+// UserError naming the file for a key the agent does not declare (a typo must not pass unseen).
+void refuseUnknownKeys(const Agent& agent, const nlohmann::json& file, const std::string& path);
+
+// The agent's parameters as a JSON object (text), for its files.
+std::string paramsToJson(const Agent& agent);
+// Sets the parameters stored in a file (UserError naming `path` for text that is not a JSON
+// object of known numbers), except those named in `keep`.
+void paramsFromJson(Agent& agent, const std::string& text, const std::string& path,
+                    const std::set<std::string>& keep = {});
+
+// A setting that must be a positive integer (sizes, counts); UserError naming agent and setting.
+int positiveInt(double value, const std::string& agent, const std::string& what);
+
+}  // namespace ortamp::learning

@@ -1,0 +1,203 @@
+// DORE: the grid map against known values (sizes, cells, images, masks), the agent's refusals and
+// files, its evaluation memory, and its training's repeatability through the shared loop.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "agents/dore_grid.h"
+#include "agents/learning/learning_agent.h"
+#include "agents/learning/trainer.h"
+#include "sim/env.h"
+#include "sim/observation_view.h"
+#include "tests/test_support.h"
+
+namespace ortamp {
+namespace {
+
+using testing_support::expectUserError;
+
+std::unique_ptr<LearningAgent> makeDore() {
+  std::unique_ptr<Agent> a = AgentRegistry::instance().make("dore");
+  auto* l = dynamic_cast<LearningAgent*>(a.get());
+  EXPECT_NE(l, nullptr);
+  a.release();
+  return std::unique_ptr<LearningAgent>(l);
+}
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class DoreGrid : public ::testing::Test {
+ protected:
+  DoreGrid() : env_(std::make_shared<const World>(testing_support::defaultScene(), 5)) {}
+  Env env_;
+};
+
+// The default scene's placement range is the 0.4 x 0.8 m board less 0.045 m (radius + clearance)
+// on every side: 0.31 x 0.71 m, so 0.08 m cells give 4 x 9 and 0.04 m cells 8 x 18.
+TEST_F(DoreGrid, SizesAndCellsOnTheDefaultScene) {
+  const Observation o = env_.reset(3);
+  const dore::Grid g = dore::Grid::fromObservation(o, 0.08, 0.01);
+  EXPECT_NEAR(g.place_x_max_m - g.place_x_min_m, 0.31, 1e-9);
+  EXPECT_NEAR(g.place_y_max_m - g.place_y_min_m, 0.71, 1e-9);
+  EXPECT_EQ(g.rows, 4);
+  EXPECT_EQ(g.cols, 9);
+  const dore::Grid fine = dore::Grid::fromObservation(o, 0.04, 0.01);
+  EXPECT_EQ(fine.rows, 8);
+  EXPECT_EQ(fine.cols, 18);
+  // Cell 10 is row 1, column 1: its centre 1.5 cells from the range's corner on both axes.
+  const ObjectXY c = g.cellCentre(10);
+  EXPECT_NEAR(c.x_m, g.place_x_min_m + 0.12, 1e-12);
+  EXPECT_NEAR(c.y_m, g.place_y_min_m + 0.12, 1e-12);
+  for (int cell = 0; cell < g.cells(); ++cell) EXPECT_EQ(g.cellOf(g.cellCentre(cell)), cell);
+  EXPECT_EQ(g.cellOf({-5.0, -5.0}), 0);  // clamped
+  EXPECT_EQ(g.cellOf({5.0, 5.0}), g.cells() - 1);
+  expectUserError([&] { dore::Grid::fromObservation(o, 0.0, 0.01); }, "cell_m");
+  expectUserError([&] { dore::Grid::fromObservation(o, 0.001, 0.01); }, "4096 cells");
+}
+
+TEST_F(DoreGrid, PositionsFromTheStateImagesAndMasks) {
+  const Observation o = env_.reset(7);
+  const dore::Grid g = dore::Grid::fromObservation(o, 0.08, 0.01);
+  const std::vector<ObjectXY> p = g.positions(o.state);
+  ASSERT_EQ(p.size(), o.positions.size());
+  for (size_t i = 0; i < p.size(); ++i) {
+    EXPECT_NEAR(p[i].x_m, o.positions[i].x_m, 1e-6);  // the state is float
+    EXPECT_NEAR(p[i].y_m, o.positions[i].y_m, 1e-6);
+  }
+  std::vector<float> image(static_cast<size_t>(3 * g.cells()));
+  dore::drawImage(g, o.positions, 2, image.data());
+  float obstacles = 0, target = 0, chosen = 0;
+  for (int c = 0; c < g.cells(); ++c) {
+    obstacles += image[static_cast<size_t>(c)];
+    target += image[static_cast<size_t>(g.cells() + c)];
+    chosen += image[static_cast<size_t>(2 * g.cells() + c)];
+  }
+  EXPECT_EQ(obstacles, 4);
+  EXPECT_EQ(target, 1);
+  EXPECT_EQ(chosen, 1);
+  EXPECT_EQ(image[static_cast<size_t>(g.cells() + g.cellOf(o.positions[0]))], 1.0f);
+  EXPECT_EQ(image[static_cast<size_t>(2 * g.cells() + g.cellOf(o.positions[2]))], 1.0f);
+  const std::vector<char> objects = dore::objectMask(g, o.positions);
+  EXPECT_EQ(dore::objectInCell(g, o.positions, g.cellOf(o.positions[0])), 0);
+  int occupied = 0;
+  for (int c = 0; c < g.cells(); ++c) {
+    occupied += objects[static_cast<size_t>(c)];
+    EXPECT_EQ(objects[static_cast<size_t>(c)] != 0, dore::objectInCell(g, o.positions, c) >= 0);
+  }
+  EXPECT_GE(occupied, 1);
+  EXPECT_LE(occupied, 5);
+}
+
+// A hand-made board: an obstacle on the centre of cell 13 (row 1, column 4). Placing object 1
+// is refused on that cell (2r + gap = 0.08 m) and allowed one cell away along y (0.08 m: just
+// clear), and object 1 may not stay where it stands.
+TEST_F(DoreGrid, PlacementMaskKeepsTheGapToOtherObjects) {
+  const Observation o = env_.reset(1);
+  const dore::Grid g = dore::Grid::fromObservation(o, 0.08, 0.01);
+  std::vector<ObjectXY> board = {g.cellCentre(31), g.cellCentre(0), g.cellCentre(13)};
+  const std::vector<char> ok = dore::placementMask(g, board, 1);
+  EXPECT_FALSE(ok[13]);  // on the obstacle
+  EXPECT_FALSE(ok[31]);  // on the target
+  EXPECT_FALSE(ok[0]);   // where object 1 already is
+  EXPECT_TRUE(ok[12]);   // 0.08 m from the obstacle: exactly 2r + gap
+  EXPECT_TRUE(ok[14]);
+  EXPECT_TRUE(ok[1]);  // 0.08 m from its own place: a real move
+  const dore::Grid wide_gap = dore::Grid::fromObservation(o, 0.08, 0.02);
+  EXPECT_FALSE(dore::placementMask(wide_gap, board, 1)[12]);
+}
+
+TEST_F(DoreGrid, TheAgentRefusesWhatItCannotActOn) {
+  auto agent = makeDore();
+  agent->reset(1);
+  const Observation o = env_.reset(3);
+  expectUserError([&] { agent->act(o); }, "dore has no model");
+  agent->initialize(10, 1);
+  expectUserError([&] { agent->act(o); }, "the model is for N = 10");
+  agent->initialize(5, 1);
+  agent->setParam("cell_m", 0.04);
+  expectUserError([&] { agent->act(o); }, "learned on a grid of cell_m = 0.08");
+}
+
+TEST_F(DoreGrid, ASavedModelActsAsItsAgentAndAFailedChoiceIsNotRepeated) {
+  const std::string dir = testing_support::tempDir("dore_files");
+  auto agent = makeDore();
+  agent->initialize(5, 42);
+  agent->save(dir + "/model.pt");
+  auto loaded = makeDore();
+  loaded->load(dir + "/model.pt");
+  EXPECT_EQ(loaded->numObjects(), 5);
+  for (uint64_t s : {1, 2, 3}) {
+    const Observation o = env_.reset(s);
+    agent->reset(s);
+    loaded->reset(s);
+    const Action a = agent->act(o), b = loaded->act(o);
+    EXPECT_EQ(a.object, b.object);
+    EXPECT_EQ(a.place, b.place);
+    // DORE plans no base motion: the nominal pose for grasp and placement.
+    EXPECT_DOUBLE_EQ(a.base[0], baseUnit(o, o.base_nominal_x_m));
+    EXPECT_DOUBLE_EQ(a.base[1], baseUnit(o, o.base_nominal_x_m));
+    // The same state again (the action failed): another choice, then another.
+    const Action a2 = agent->act(o), a3 = agent->act(o);
+    EXPECT_TRUE(a2.object != a.object || a2.place != a.place);
+    EXPECT_TRUE(a3.object != a2.object || a3.place != a2.place);
+    EXPECT_TRUE(a3.object != a.object || a3.place != a.place);
+    agent->reset(s);
+    const Action again = agent->act(o);  // a new episode forgets what failed
+    EXPECT_EQ(again.object, a.object);
+    EXPECT_EQ(again.place, a.place);
+  }
+  // Another agent's model, and a DORE model for hybrid_sac.
+  std::unique_ptr<Agent> sac = AgentRegistry::instance().make("hybrid_sac");
+  expectUserError([&] { sac->load(dir + "/model.pt"); }, "of agent 'dore', not of 'hybrid_sac'");
+  auto fresh = makeDore();
+  expectUserError([&] { fresh->load(dir + "/none.pt"); }, "no such file");
+  std::string bytes = readAll(dir + "/model.pt");
+  bytes[bytes.size() / 2] ^= 0x40;
+  std::ofstream(dir + "/flip.pt", std::ios::binary) << bytes;
+  expectUserError([&] { fresh->load(dir + "/flip.pt"); }, "flip.pt");
+  EXPECT_EQ(fresh->numObjects(), 0);
+}
+
+TEST(DoreTraining, TwoRunsRepeatAndAResumedRunContinuesExactly) {
+  const std::string dir = testing_support::tempDir("dore_training");
+  const auto options = [&](const std::string& out, int64_t steps) {
+    TrainOptions t;
+    t.agent = "dore";
+    t.num_objects = 3;
+    t.steps = steps;
+    t.seed = 5;
+    t.out = out;
+    t.progress = false;
+    t.plots = false;
+    t.params = {{"conv_channels", 4},
+                {"batch_size", 8},
+                {"learning_starts", 40},
+                {"target_update_steps", 20}};
+    return t;
+  };
+  runTraining(options(dir + "/a", 160));
+  runTraining(options(dir + "/b", 160));
+  const std::string log = readAll(dir + "/a/train_log.csv");
+  EXPECT_EQ(log, readAll(dir + "/b/train_log.csv"));
+  EXPECT_NE(log.find(",0.9"), std::string::npos) << "epsilon is not in the log:\n" << log;
+  runTraining(options(dir + "/c", 80));
+  TrainOptions more = options(dir + "/c", 160);
+  more.resume = true;
+  runTraining(more);
+  EXPECT_EQ(readAll(dir + "/c/train_log.csv"), log);
+  EXPECT_EQ(readAll(dir + "/c/model.pt"), readAll(dir + "/a/model.pt"));
+  TrainOptions other = options(dir + "/c", 200);
+  other.resume = true;
+  other.params["cell_m"] = 0.04;
+  expectUserError([&] { runTraining(other); }, "trained with cell_m = 0.08");
+}
+
+}  // namespace
+}  // namespace ortamp
