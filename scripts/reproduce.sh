@@ -8,8 +8,8 @@
 #   results/calibration/ reach from the nominal and the best base, the gaps the gripper needs
 #   results/scene/       the exported MJCF of an instance (the scene the checks run on)
 #   results/bench_micro.json  the micro benchmarks (Google Benchmark JSON)
-#   results/models/      the shipped hybrid_sac models (benched as they are; --train retrains them
-#                        first with scripts/train_models.sh, about 30 minutes on 2 cores)
+#   results/models/      the shipped hybrid_sac and dore models (benched as they are; --train
+#                        retrains them first with scripts/train_models.sh, about an hour on 2 cores)
 #   results/eval_mode/   how hybrid_sac acts at evaluation time, three ways, measured
 #   results/python/      the Python module's speed figures and a Python agent benched beside random
 # Usage: scripts/reproduce.sh [--train]
@@ -71,9 +71,11 @@ mv results/play/one_blocker_steps.jsonl.tmp results/play/one_blocker_steps.jsonl
 if [ "$retrain" = 1 ]; then
   echo "== training the hybrid_sac models (about 30 minutes on 2 cores)" >&2
   scripts/train_models.sh hybrid_sac
+  echo "== training the dore models (about 25 minutes on 2 cores)" >&2
+  scripts/train_models.sh dore
 fi
 echo "== bench: Table 1 and Table 2 (a few minutes on 2 cores)" >&2
-$ortamp bench --agents hybrid_sac,vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 \
+$ortamp bench --agents hybrid_sac,dore,vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 \
   --jobs "${ORTAMP_JOBS:-$(nproc)}" --overwrite --out results/bench
 
 echo "== hybrid_sac at evaluation time: sample, argmax, argmax with resampling" >&2

@@ -16,7 +16,7 @@ def read(rel):
 
 summary = json.load(open(os.path.join(root, "bench", "summary.json")))
 rows = []
-for agent in ("hybrid_sac", "vfh_plus", "oracle"):
+for agent in ("hybrid_sac", "dore", "vfh_plus", "oracle"):
     for n in ("5", "10", "15"):
         c = summary["agents"].get(agent, {}).get(n)
         if c and c["successes"]:
@@ -91,35 +91,95 @@ micro_rows = "\n".join([
     f"| hybrid_sac act, N = 5, argmax | {figure('BM_HybridSacAct/5/1')} | |",
     f"| hybrid_sac update (critics, actor, temperatures), N = 5 / 15 | "
     f"{figure('BM_HybridSacUpdate/5')} / {figure('BM_HybridSacUpdate/15')} | |",
+    f"| dore act, N = 15, 0.08 m / 0.04 m cells | {figure('BM_DoreAct/15/80')} / "
+    f"{figure('BM_DoreAct/15/40')} | ≤ 1 ms (planning time) |",
 ])
 
 # The shipped learned models: how each was trained, and where it ended.
 paper_steps = {"5": 40000, "10": 60000, "15": 100000}
-model_rows, curve_rows = [], []
-for n in ("05", "10", "15"):
-    d = os.path.join(root, "models", "hybrid_sac", f"n{n}")
-    if not os.path.exists(os.path.join(d, "model.pt")):
-        continue
-    with open(os.path.join(d, "train_log.csv"), newline="") as f:
-        log_rows = list(csv.DictReader(f))
-    rate100 = 100 * sum(int(r["success"]) for r in log_rows[-100:]) / max(len(log_rows[-100:]), 1)
-    rate10 = 100 * sum(int(r["success"]) for r in log_rows[-10:]) / max(len(log_rows[-10:]), 1)
-    done = [line for line in open(os.path.join(d, "train.log")) if line.startswith("trained ")]
-    secs = done[-1].split(", ")[-1].split(";")[0] if done else "?"
-    bench = summary["agents"].get("hybrid_sac", {}).get(str(int(n)), {})
-    bench_rate = f"{100 * bench['success_rate']:.0f} %" if bench else "not benched"
-    command = open(os.path.join(d, "command.txt")).read().strip()
-    model_rows.append(
-        f"| {int(n)} | `{command}` | {log_rows[-1]['step']} "
-        f"({paper_steps[str(int(n))] // 1000} K in the paper) | {len(log_rows)} | {secs} | "
-        f"{rate100:.0f} % / {rate10:.0f} % | {bench_rate} |")
-    curve_rows.append(f"| {int(n)} | ![](models/hybrid_sac/n{n}/curves.png) |")
-models_table = (
-    "| N | command | steps | episodes | wall time | training success, last 100 / last 10 "
-    "episodes | bench success (kept set) |\n|---|---|---|---|---|---|---|\n" +
-    "\n".join(model_rows)) if model_rows else "No shipped models yet."
-curves_table = ("| N | Fig. 5 curves: episode length, episode reward, success rate (last 100 and, "
-                "as the paper, last 10 episodes) |\n|---|---|\n" + "\n".join(curve_rows))
+
+
+def model_tables(agent):
+    """(models table, curves table) of results/models/AGENT/nNN."""
+    model_rows, curve_rows = [], []
+    for n in ("05", "10", "15"):
+        d = os.path.join(root, "models", agent, f"n{n}")
+        if not os.path.exists(os.path.join(d, "model.pt")):
+            continue
+        with open(os.path.join(d, "train_log.csv"), newline="") as f:
+            log_rows = list(csv.DictReader(f))
+        rate100 = 100 * sum(int(r["success"]) for r in log_rows[-100:]) / max(len(log_rows[-100:]), 1)
+        rate10 = 100 * sum(int(r["success"]) for r in log_rows[-10:]) / max(len(log_rows[-10:]), 1)
+        done = [line for line in open(os.path.join(d, "train.log")) if line.startswith("trained ")]
+        secs = done[-1].split(", ")[-1].split(";")[0] if done else "?"
+        bench = summary["agents"].get(agent, {}).get(str(int(n)), {})
+        bench_rate = f"{100 * bench['success_rate']:.0f} %" if bench else "not benched"
+        command = open(os.path.join(d, "command.txt")).read().strip()
+        model_rows.append(
+            f"| {int(n)} | `{command}` | {log_rows[-1]['step']} "
+            f"({paper_steps[str(int(n))] // 1000} K in the paper) | {len(log_rows)} | {secs} | "
+            f"{rate100:.0f} % / {rate10:.0f} % | {bench_rate} |")
+        curve_rows.append(f"| {int(n)} | ![](models/{agent}/n{n}/curves.png) |")
+    models = (
+        "| N | command | steps | episodes | wall time | training success, last 100 / last 10 "
+        "episodes | bench success (kept set) |\n|---|---|---|---|---|---|---|\n" +
+        "\n".join(model_rows)) if model_rows else "No shipped models yet."
+    curves = ("| N | curves: episode length, episode reward, success rate (last 100 and, "
+              "as the paper, last 10 episodes) |\n|---|---|\n" + "\n".join(curve_rows))
+    return models, curves
+
+
+models_table, curves_table = model_tables("hybrid_sac")
+dore_models_table, dore_curves_table = model_tables("dore")
+
+
+def bench_cell(agent, n, what):
+    c = summary["agents"].get(agent, {}).get(n)
+    if not c:
+        return "–"
+    if what == "success":
+        return f"{100 * c['success_rate']:.0f} %"
+    if not c["successes"]:
+        return "–"
+    if what == "planning":
+        return f"{c['planning_time_ms']['median']:.3g}"
+    if what == "attempts":
+        p = c.get("attempts_paper")
+        return f"{p['mean']:.2f}" if p else "–"
+    if what == "relocations":
+        r = c.get("relocated")
+        return f"{r['mean']:.2f}" if isinstance(r, dict) else "–"
+    return "?"
+
+
+compare_rows = []
+for what, label in (("success", "success rate"), ("planning", "planning time, median (ms)"),
+                    ("attempts", "action attempts (paper's count)"),
+                    ("relocations", "relocations (successful episodes)")):
+    for n in ("5", "10", "15"):
+        compare_rows.append(f"| {label} | {n} | {bench_cell('dore', n, what)} | "
+                            f"{bench_cell('hybrid_sac', n, what)} | {bench_cell('vfh_plus', n, what)} |")
+dore_compare = ("| measure | N | dore | hybrid_sac | vfh_plus |\n|---|---|---|---|---|\n" +
+                "\n".join(compare_rows))
+dore_targets = []
+for n in ("5", "10", "15"):
+    d = summary["agents"].get("dore", {}).get(n)
+    v = summary["agents"].get("vfh_plus", {}).get(n)
+    if d and v:
+        dore_targets.append(f"N = {n}: {100 * d['success_rate']:.0f} % against vfh_plus's "
+                            f"{100 * v['success_rate']:.0f} % "
+                            f"({'met' if d['success_rate'] >= v['success_rate'] else 'missed'})")
+d15 = summary["agents"].get("dore", {}).get("15")
+if d15 and d15["successes"]:
+    med = d15["planning_time_ms"]["median"]
+    dore_targets.append(f"planning time at N = 15: median {med:.3g} ms "
+                        f"({'met' if med <= 1 else 'missed'}, target ≤ 1 ms)")
+else:
+    dore_targets.append("planning time at N = 15: no successful episode to time")
+dore_targets_line = "; ".join(dore_targets) if dore_targets else "not benched"
+dore_cost_rows = "\n".join(
+    f"| {n} | {cells} | {figure(f'BM_DoreAct/{n}/{mm}')} | {figure(f'BM_DoreUpdate/{n}/{mm}')} |"
+    for mm, cells in (("80", "0.08 m: 4 x 9"), ("40", "0.04 m: 8 x 18")) for n in ("5", "15"))
 
 # How hybrid_sac acts at evaluation time (scripts/eval_modes.sh).
 eval_table = "Not measured yet."
@@ -201,7 +261,7 @@ Timings come from a shared 2-core machine: compare ratios within one run.
 
 ## Table 1 and Table 2 — `results/bench/`
 
-`build/ortamp bench --agents hybrid_sac,vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 --jobs {summary['jobs']} --overwrite --out results/bench` (`scripts/reproduce.sh` passes `--jobs $(nproc)`; `--overwrite` replaces the previous run's files)
+`build/ortamp bench --agents hybrid_sac,dore,vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 --jobs {summary['jobs']} --overwrite --out results/bench` (`scripts/reproduce.sh` passes `--jobs $(nproc)`; `--overwrite` replaces the previous run's files)
 
 On the 50 kept instances per N (`bench/instances`, seed 2023). Wall time of the whole bench:
 {summary['wall_seconds']:.0f} s with {summary['jobs']} jobs.
@@ -277,6 +337,35 @@ from seed 7 (`results/eval_mode/validation`), and shown on the kept sets as well
 
 {eval_table}
 
+
+## DORE, the grid-map DQN planner — `results/models/dore/`
+
+`agents/dore.cc` (its header lists the choices made where DORE's abstract leaves them open):
+two deep Q-networks in sequence on an occupancy image of the board, the first choosing the cell
+of the object to move (the target's cell: grasp it), the second the cell it goes to, Double DQN
+with target networks, epsilon-greedy over the valid cells, invalid objects and cells masked; the
+base stays at its nominal pose (DORE plans no base motion). Its hyperparameters are
+`agents/dore.json`, the same for every N; it was trained by the same loop as hybrid SAC
+(`ortamp train --agent dore`, `scripts/train_models.sh dore`), with the paper's step counts:
+
+{dore_models_table}
+
+{dore_curves_table}
+
+The log's `alpha_c` column holds DORE's epsilon, `critic_loss` the loss of the first network and
+`actor_loss` that of the second.
+
+### DORE against hybrid SAC, on the kept sets (the bench above)
+
+{dore_compare}
+
+**Targets:** {dore_targets_line}.
+
+### What DORE's cost grows with (`bench_micro`, untrained weights: the cost does not depend on them)
+
+| N | cell size: grid | act (both networks) | one update (both networks, batch 64) |
+|---|---|---|---|
+{dore_cost_rows}
 
 ## Scene calibration — `results/calibration/`
 

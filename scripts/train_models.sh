@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Trains the shipped hybrid_sac models (results/models/hybrid_sac/nNN/) with the paper's step
-# counts (Fig. 5: 40 K, 60 K and 100 K steps for N = 5, 10, 15) and the one hyperparameter file
-# agents/hybrid_sac.json. Each folder keeps the exact command (command.txt), the progress lines
+# Trains the shipped models of a learned agent (results/models/AGENT/nNN/: hybrid_sac or dore)
+# with the paper's step counts (Fig. 5: 40 K, 60 K and 100 K steps for N = 5, 10, 15) and the
+# agent's one hyperparameter file (agents/AGENT.json). Each folder keeps the exact command (command.txt), the progress lines
 # (train.log), the per-episode log (train_log.csv), the curves (curves.png) and the model.
 # The checkpoints stay beside them but are not committed (they hold the replay buffer).
 # Runs N = 15 on one core and N = 5 then N = 10 on the other; about 30 minutes on 2 cores.

@@ -392,35 +392,35 @@ namespace {
 // A learned agent runs with the model for each N from --models, and is refused before any
 // episode when that model is missing or made for another N.
 TEST(Bench, LearnedAgentsLoadTheirModelPerNAndAreRefusedWithoutOne) {
-  const std::string dir = testing_support::tempDir("bench_learned");
-  const auto modelFor = [&](int n, const std::string& folder) {
-    std::unique_ptr<Agent> agent = AgentRegistry::instance().make("hybrid_sac");
-    dynamic_cast<LearningAgent&>(*agent).initialize(n, 1);
-    makeDirectories(dir + "/models/hybrid_sac/" + folder);
-    agent->save(dir + "/models/hybrid_sac/" + folder + "/model.pt");
-  };
-  BenchOptions o = smallBench(dir + "/out", 1);
-  o.agents = {"hybrid_sac"};
-  o.models_dir = dir + "/models";
-  testing_support::expectUserError(
-      [&] { runBench(o); },
-      "hybrid_sac needs a model for N = 5: " + dir + "/models/hybrid_sac/n05/model.pt is missing");
-  modelFor(10, "n05");  // a model in the wrong place
-  testing_support::expectUserError([&] { runBench(o); }, "a model for N = 10, not for N = 5");
-  modelFor(5, "n05");
-  const std::vector<EpisodeRecord> records = runBench(o);
-  ASSERT_EQ(records.size(), 3u);
-  for (const EpisodeRecord& r : records) {
-    EXPECT_EQ(r.error, "") << "an untrained model still acts within the contract";
-    EXPECT_GE(r.attempts, 1);
+  for (const std::string name : {"hybrid_sac", "dore"}) {
+    SCOPED_TRACE(name);
+    const std::string dir = testing_support::tempDir("bench_learned_" + name);
+    const auto modelFor = [&](int n, const std::string& folder, uint64_t seed) {
+      std::unique_ptr<Agent> agent = AgentRegistry::instance().make(name);
+      dynamic_cast<LearningAgent&>(*agent).initialize(n, seed);
+      makeDirectories(dir + "/models/" + name + "/" + folder);
+      agent->save(dir + "/models/" + name + "/" + folder + "/model.pt");
+    };
+    BenchOptions o = smallBench(dir + "/out", 1);
+    o.agents = {name};
+    o.models_dir = dir + "/models";
+    testing_support::expectUserError(
+        [&] { runBench(o); },
+        name + " needs a model for N = 5: " + dir + "/models/" + name + "/n05/model.pt is missing");
+    modelFor(10, "n05", 1);  // a model in the wrong place
+    testing_support::expectUserError([&] { runBench(o); }, "a model for N = 10, not for N = 5");
+    modelFor(5, "n05", 1);
+    const std::vector<EpisodeRecord> records = runBench(o);
+    ASSERT_EQ(records.size(), 3u);
+    for (const EpisodeRecord& r : records) {
+      EXPECT_EQ(r.error, "") << "an untrained model still acts within the contract";
+      EXPECT_GE(r.attempts, 1);
+    }
+    // The model's hash is in the journal header: a changed model is not resumed silently.
+    modelFor(5, "n05", 2);
+    o.resume = true;
+    testing_support::expectUserError([&] { runBench(o); }, "other learned models");
   }
-  // The model's hash is in the journal header: a changed model is not resumed silently.
-  modelFor(5, "n05");
-  std::unique_ptr<Agent> other = AgentRegistry::instance().make("hybrid_sac");
-  dynamic_cast<LearningAgent&>(*other).initialize(5, 2);
-  other->save(dir + "/models/hybrid_sac/n05/model.pt");
-  o.resume = true;
-  testing_support::expectUserError([&] { runBench(o); }, "other learned models");
 }
 
 }  // namespace

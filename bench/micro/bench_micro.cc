@@ -210,4 +210,45 @@ void BM_HybridSacUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_HybridSacUpdate)->Arg(5)->Arg(15)->Unit(benchmark::kMillisecond);
 
+// dore's act: network 1 on the grid map, then network 2 (untrained weights: the cost does not
+// depend on their values). Arg 0: N; arg 1: cell size in mm (80: 4 x 9 cells, 40: 8 x 18).
+void BM_DoreAct(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make("dore");
+  agent->setParam("cell_m", static_cast<double>(state.range(1)) / 1000.0);
+  dynamic_cast<ortamp::LearningAgent&>(*agent).initialize(n, 1);
+  ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
+  const ortamp::Observation obs = env.reset(3);
+  for (auto _ : state) {
+    agent->reset(1);  // a fresh choice each time, not the memory of a failed one
+    benchmark::DoNotOptimize(agent->act(obs));
+  }
+}
+BENCHMARK(BM_DoreAct)
+    ->Args({5, 80})
+    ->Args({15, 80})
+    ->Args({5, 40})
+    ->Args({15, 40})
+    ->Unit(benchmark::kMicrosecond);
+
+// One dore update (both Q-networks, batch of the shipped size): its training cost per step.
+void BM_DoreUpdate(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make("dore");
+  auto& learned = dynamic_cast<ortamp::LearningAgent&>(*agent);
+  agent->setParam("cell_m", static_cast<double>(state.range(1)) / 1000.0);
+  agent->setParam("learning_starts", 0);
+  learned.initialize(n, 1);
+  ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
+  const ortamp::Observation obs = env.reset(3);
+  for (int i = 0; i < 1000; ++i) learned.remember(obs, learned.explore(obs), -1.0, obs, false);
+  for (auto _ : state) benchmark::DoNotOptimize(learned.learn());
+}
+BENCHMARK(BM_DoreUpdate)
+    ->Args({5, 80})
+    ->Args({15, 80})
+    ->Args({5, 40})
+    ->Args({15, 40})
+    ->Unit(benchmark::kMillisecond);
+
 BENCHMARK_MAIN();
