@@ -239,16 +239,9 @@ class Dore : public LearningAgent {
     learning::saveModule(*q_place_, a, "q_place");
     learning::saveModule(*q_object_target_, a, "q_object_target");
     learning::saveModule(*q_place_target_, a, "q_place_target");
-    const auto opt = [&](const torch::optim::Optimizer& o, const char* key) {
-      torch::serialize::OutputArchive nested;
-      o.save(nested);
-      a.write(key, nested);
-    };
-    opt(*object_opt_, "q_object_opt");
-    opt(*place_opt_, "q_place_opt");
-    learning::writeRng(a, "train_rng", train_rng_);
-    learning::writeInts(a, "counters", {env_steps_, updates_});
-    learning::writeReplay(a, replay_);
+    learning::writeOptimizer(a, "q_object_opt", *object_opt_);
+    learning::writeOptimizer(a, "q_place_opt", *place_opt_);
+    learning::writeTrainingState(a, train_rng_, env_steps_, updates_, replay_);
     learning::saveArchiveAtomically(a, path);
   }
 
@@ -268,20 +261,10 @@ class Dore : public LearningAgent {
     learning::loadModule(*q_object_target_, a, "q_object_target", path);
     learning::loadModule(*q_place_target_, a, "q_place_target", path);
     learning::readOrFail(path, [&] {
-      const auto opt = [&](torch::optim::Optimizer& o, const char* key) {
-        torch::serialize::InputArchive nested;
-        a.read(key, nested);
-        o.load(nested);
-      };
-      opt(*object_opt_, "q_object_opt");
-      opt(*place_opt_, "q_place_opt");
-      learning::readRng(a, "train_rng", &train_rng_);
-      const std::vector<int64_t> counters = learning::readInts(a, "counters");
-      if (counters.size() != 2) throw c10::Error({__func__, __FILE__, __LINE__}, "bad counters");
-      env_steps_ = counters[0];
-      updates_ = counters[1];
+      learning::readOptimizer(a, "q_object_opt", object_opt_.get());
+      learning::readOptimizer(a, "q_place_opt", place_opt_.get());
     });
-    learning::readReplay(a, path, &replay_);
+    learning::readTrainingState(a, path, &train_rng_, &env_steps_, &updates_, &replay_);
     num_objects_ = h.num_objects;
     return loop;
   }

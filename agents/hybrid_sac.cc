@@ -280,18 +280,11 @@ class HybridSac : public LearningAgent {
     learning::saveModule(*q2_target_, a, "q2_target");
     a.write("log_alpha_d", log_alpha_d_.detach().clone());
     a.write("log_alpha_c", log_alpha_c_.detach().clone());
-    const auto opt = [&](const torch::optim::Optimizer& o, const char* key) {
-      torch::serialize::OutputArchive nested;
-      o.save(nested);
-      a.write(key, nested);
-    };
-    opt(*actor_opt_, "actor_opt");
-    opt(*critic_opt_, "critic_opt");
-    opt(*alpha_d_opt_, "alpha_d_opt");
-    opt(*alpha_c_opt_, "alpha_c_opt");
-    learning::writeRng(a, "train_rng", train_rng_);
-    learning::writeInts(a, "counters", {env_steps_, updates_});
-    learning::writeReplay(a, replay_);
+    learning::writeOptimizer(a, "actor_opt", *actor_opt_);
+    learning::writeOptimizer(a, "critic_opt", *critic_opt_);
+    learning::writeOptimizer(a, "alpha_d_opt", *alpha_d_opt_);
+    learning::writeOptimizer(a, "alpha_c_opt", *alpha_c_opt_);
+    learning::writeTrainingState(a, train_rng_, env_steps_, updates_, replay_);
     learning::saveArchiveAtomically(a, path);
   }
 
@@ -318,22 +311,12 @@ class HybridSac : public LearningAgent {
       log_alpha_d_.copy_(t.reshape({1}));
       a.read("log_alpha_c", t);
       log_alpha_c_.copy_(t.reshape({1}));
-      const auto opt = [&](torch::optim::Optimizer& o, const char* key) {
-        torch::serialize::InputArchive nested;
-        a.read(key, nested);
-        o.load(nested);
-      };
-      opt(*actor_opt_, "actor_opt");
-      opt(*critic_opt_, "critic_opt");
-      opt(*alpha_d_opt_, "alpha_d_opt");
-      opt(*alpha_c_opt_, "alpha_c_opt");
-      learning::readRng(a, "train_rng", &train_rng_);
-      const std::vector<int64_t> counters = learning::readInts(a, "counters");
-      if (counters.size() != 2) throw c10::Error({__func__, __FILE__, __LINE__}, "bad counters");
-      env_steps_ = counters[0];
-      updates_ = counters[1];
+      learning::readOptimizer(a, "actor_opt", actor_opt_.get());
+      learning::readOptimizer(a, "critic_opt", critic_opt_.get());
+      learning::readOptimizer(a, "alpha_d_opt", alpha_d_opt_.get());
+      learning::readOptimizer(a, "alpha_c_opt", alpha_c_opt_.get());
     });
-    learning::readReplay(a, path, &replay_);
+    learning::readTrainingState(a, path, &train_rng_, &env_steps_, &updates_, &replay_);
     num_objects_ = h.num_objects;
     return loop;
   }

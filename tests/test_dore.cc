@@ -11,6 +11,7 @@
 #include "agents/learning/trainer.h"
 #include "sim/env.h"
 #include "sim/observation_view.h"
+#include "tests/learned_agent_support.h"
 #include "tests/test_support.h"
 
 namespace ortamp {
@@ -18,20 +19,9 @@ namespace {
 
 using testing_support::expectUserError;
 
-std::unique_ptr<LearningAgent> makeDore() {
-  std::unique_ptr<Agent> a = AgentRegistry::instance().make("dore");
-  auto* l = dynamic_cast<LearningAgent*>(a.get());
-  EXPECT_NE(l, nullptr);
-  a.release();
-  return std::unique_ptr<LearningAgent>(l);
-}
+using testing_support::readAll;
 
-std::string readAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::unique_ptr<LearningAgent> makeDore() { return testing_support::makeLearned("dore"); }
 
 class DoreGrid : public ::testing::Test {
  protected:

@@ -15,6 +15,7 @@
 #include "agents/learning/trainer.h"
 #include "sim/env.h"
 #include "sim/instance.h"
+#include "tests/learned_agent_support.h"
 #include "tests/test_support.h"
 
 namespace ortamp {
@@ -22,20 +23,8 @@ namespace {
 
 using testing_support::expectUserError;
 
-std::unique_ptr<LearningAgent> makeLearned(const std::string& name) {
-  std::unique_ptr<Agent> a = AgentRegistry::instance().make(name);
-  auto* l = dynamic_cast<LearningAgent*>(a.get());
-  EXPECT_NE(l, nullptr) << name << " is not a LearningAgent";
-  a.release();
-  return std::unique_ptr<LearningAgent>(l);
-}
-
-std::string readAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing_support::makeLearned;
+using testing_support::readAll;
 
 // ---- distributions ----
 

@@ -315,4 +315,38 @@ void readReplay(torch::serialize::InputArchive& a, const std::string& path, Repl
   }
 }
 
+void writeOptimizer(torch::serialize::OutputArchive& a, const std::string& key,
+                    const torch::optim::Optimizer& optimizer) {
+  torch::serialize::OutputArchive nested;
+  optimizer.save(nested);
+  a.write(key, nested);
+}
+
+void readOptimizer(torch::serialize::InputArchive& a, const std::string& key,
+                   torch::optim::Optimizer* optimizer) {
+  torch::serialize::InputArchive nested;
+  a.read(key, nested);
+  optimizer->load(nested);
+}
+
+void writeTrainingState(torch::serialize::OutputArchive& a, const std::mt19937_64& rng,
+                        int64_t env_steps, int64_t updates, const ReplayBuffer& replay) {
+  writeRng(a, "train_rng", rng);
+  writeInts(a, "counters", {env_steps, updates});
+  writeReplay(a, replay);
+}
+
+void readTrainingState(torch::serialize::InputArchive& a, const std::string& path,
+                       std::mt19937_64* rng, int64_t* env_steps, int64_t* updates,
+                       ReplayBuffer* replay) {
+  readOrFail(path, [&] {
+    readRng(a, "train_rng", rng);
+    const std::vector<int64_t> counters = readInts(a, "counters");
+    if (counters.size() != 2) throw c10::Error({__func__, __FILE__, __LINE__}, "bad counters");
+    *env_steps = counters[0];
+    *updates = counters[1];
+  });
+  readReplay(a, path, replay);
+}
+
 }  // namespace ortamp::learning

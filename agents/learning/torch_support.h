@@ -105,6 +105,22 @@ void loadModule(torch::nn::Module& m, torch::serialize::InputArchive& archive,
 void writeReplay(torch::serialize::OutputArchive& a, const ReplayBuffer& replay);
 void readReplay(torch::serialize::InputArchive& a, const std::string& path, ReplayBuffer* replay);
 
+// An optimizer's state (Adam's moments and step counts) as a nested archive under `key`, and back
+// (inside readOrFail: a missing key is a damaged file).
+void writeOptimizer(torch::serialize::OutputArchive& a, const std::string& key,
+                    const torch::optim::Optimizer& optimizer);
+void readOptimizer(torch::serialize::InputArchive& a, const std::string& key,
+                   torch::optim::Optimizer* optimizer);
+
+// What every learned agent's checkpoint holds beside its networks and optimizers: the training
+// generator, the environment-step and update counters and the replay buffer. Reading throws
+// UserError naming `path` for a damaged file.
+void writeTrainingState(torch::serialize::OutputArchive& a, const std::mt19937_64& rng,
+                        int64_t env_steps, int64_t updates, const ReplayBuffer& replay);
+void readTrainingState(torch::serialize::InputArchive& a, const std::string& path,
+                       std::mt19937_64* rng, int64_t* env_steps, int64_t* updates,
+                       ReplayBuffer* replay);
+
 // Runs `read` on an open archive; a missing key or a tensor of the wrong shape (a damaged file or
 // one of another architecture) becomes a UserError naming `path`.
 template <typename F>

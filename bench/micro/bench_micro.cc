@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -176,6 +177,21 @@ BENCHMARK(BM_EnvRandomActions)->Unit(benchmark::kMillisecond)->Iterations(2000);
 
 }  // namespace
 
+// A learned agent's update on a replay filled with 1000 copies of one transition (the cost of a
+// gradient step does not depend on the data), timed per learn() call.
+void timeUpdates(benchmark::State& state, const std::string& name, int n,
+                 const std::map<std::string, double>& params) {
+  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make(name);
+  auto& learned = dynamic_cast<ortamp::LearningAgent&>(*agent);
+  for (const auto& [key, value] : params) agent->setParam(key, value);
+  agent->setParam("learning_starts", 0);
+  learned.initialize(n, 1);
+  ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
+  const ortamp::Observation obs = env.reset(3);
+  for (int i = 0; i < 1000; ++i) learned.remember(obs, learned.explore(obs), -1.0, obs, false);
+  for (auto _ : state) benchmark::DoNotOptimize(learned.learn());
+}
+
 // hybrid_sac's act: one actor forward on a 2N state (weights as initialised: the cost does not
 // depend on their values). Arg 0: N; arg 1: eval_mode (1 argmax, 0 sample).
 void BM_HybridSacAct(benchmark::State& state) {
@@ -198,15 +214,7 @@ BENCHMARK(BM_HybridSacAct)
 // One hybrid_sac update (critics, actor, both temperatures, Polyak) with the shipped settings:
 // what a training step costs beside the environment's step.
 void BM_HybridSacUpdate(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make("hybrid_sac");
-  auto& learned = dynamic_cast<ortamp::LearningAgent&>(*agent);
-  agent->setParam("learning_starts", 0);
-  learned.initialize(n, 1);
-  ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
-  const ortamp::Observation obs = env.reset(3);
-  for (int i = 0; i < 1000; ++i) learned.remember(obs, learned.explore(obs), -1.0, obs, false);
-  for (auto _ : state) benchmark::DoNotOptimize(learned.learn());
+  timeUpdates(state, "hybrid_sac", static_cast<int>(state.range(0)), {});
 }
 BENCHMARK(BM_HybridSacUpdate)->Arg(5)->Arg(15)->Unit(benchmark::kMillisecond);
 
@@ -233,16 +241,8 @@ BENCHMARK(BM_DoreAct)
 
 // One dore update (both Q-networks, batch of the shipped size): its training cost per step.
 void BM_DoreUpdate(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make("dore");
-  auto& learned = dynamic_cast<ortamp::LearningAgent&>(*agent);
-  agent->setParam("cell_m", static_cast<double>(state.range(1)) / 1000.0);
-  agent->setParam("learning_starts", 0);
-  learned.initialize(n, 1);
-  ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
-  const ortamp::Observation obs = env.reset(3);
-  for (int i = 0; i < 1000; ++i) learned.remember(obs, learned.explore(obs), -1.0, obs, false);
-  for (auto _ : state) benchmark::DoNotOptimize(learned.learn());
+  timeUpdates(state, "dore", static_cast<int>(state.range(0)),
+              {{"cell_m", static_cast<double>(state.range(1)) / 1000.0}});
 }
 BENCHMARK(BM_DoreUpdate)
     ->Args({5, 80})
