@@ -177,6 +177,31 @@ if d15 and d15["successes"]:
 else:
     dore_targets.append("planning time at N = 15: no successful episode to time")
 dore_targets_line = "; ".join(dore_targets) if dore_targets else "not benched"
+
+
+def verdict(n):
+    """Where the grid wins or loses against hybrid SAC at N = n, from the bench's numbers."""
+    d = summary["agents"].get("dore", {}).get(n)
+    h = summary["agents"].get("hybrid_sac", {}).get(n)
+    if not d or not h:
+        return None
+    parts = []
+    ds, hs = 100 * d["success_rate"], 100 * h["success_rate"]
+    parts.append(f"success {ds:.0f} % against {hs:.0f} % "
+                 f"({'the grid wins' if ds > hs else 'the grid loses' if ds < hs else 'a tie'})")
+    if d["successes"] and h["successes"]:
+        dp, hp = d["planning_time_ms"]["median"], h["planning_time_ms"]["median"]
+        parts.append(f"planning time per successful episode {dp:.3g} ms against {hp:.3g} ms "
+                     f"({dp / hp:.0f}x {'slower' if dp > hp else 'faster'}: two convolutional "
+                     f"networks per action against one small MLP)")
+        dr, hr = d["relocated"]["mean"], h["relocated"]["mean"]
+        parts.append(f"relocations {dr:.2f} against {hr:.2f}")
+        da, ha = d["attempts_paper"]["mean"], h["attempts_paper"]["mean"]
+        parts.append(f"paper's attempts {da:.2f} against {ha:.2f}")
+    return f"- N = {n}: " + "; ".join(parts) + "."
+
+
+dore_verdicts = "\n".join(v for v in (verdict(n) for n in ("5", "10", "15")) if v)
 dore_cost_rows = "\n".join(
     f"| {n} | {cells} | {figure(f'BM_DoreAct/{n}/{mm}')} | {figure(f'BM_DoreUpdate/{n}/{mm}')} |"
     for mm, cells in (("80", "0.08 m: 4 x 9"), ("40", "0.04 m: 8 x 18")) for n in ("5", "15"))
@@ -359,6 +384,8 @@ The log's `alpha_c` column holds DORE's epsilon, `critic_loss` the loss of the f
 
 {dore_compare}
 
+{dore_verdicts}
+
 **Targets:** {dore_targets_line}.
 
 ### What DORE's cost grows with (`bench_micro`, untrained weights: the cost does not depend on them)
@@ -366,6 +393,11 @@ The log's `alpha_c` column holds DORE's epsilon, `critic_loss` the loss of the f
 | N | cell size: grid | act (both networks) | one update (both networks, batch 64) |
 |---|---|---|---|
 {dore_cost_rows}
+
+The networks' weights do not depend on the grid (fully convolutional), so the cost follows the
+cells: halving the cell size quadruples them (36 to 144), which costs the update about 3x and act
+a little (LibTorch's per-operator overhead dominates a batch of one); N enters through the masks
+and the number of choices act tries, not through the networks.
 
 ## Scene calibration — `results/calibration/`
 
