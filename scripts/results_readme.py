@@ -4,6 +4,7 @@ copied in, so the page never disagrees with the files next to it)."""
 import csv
 import json
 import os
+import statistics
 import sys
 
 root = sys.argv[1] if len(sys.argv) > 1 else "results"
@@ -256,6 +257,17 @@ if os.path.exists(pb_path):
                     "(uniform actions, like the C++ `random`) in the same runner, on the kept N = 5 "
                     "set; its planning time includes the Python call and the conversions.\n\n" +
                     read(os.path.join("python", "bench", "table1.md")))
+        # Neither agent succeeds, so Table 1 shows no planning time: per episode, over all.
+        with open(os.path.join(root, "python", "bench", "episodes.csv"), newline="") as f:
+            eps = list(csv.DictReader(f))
+        per_agent = {}
+        for r in eps:
+            per_agent.setdefault(r["agent"], []).append(float(r["planning_ms"]) /
+                                                        max(int(r["attempts"]), 1))
+        py_table += ("\n\nPlanning time per act, median over all episodes' acts (Table 1 times "
+                     "successful episodes only): " + ", ".join(
+                         f"{a} {1000 * statistics.median(v):.1f} µs" for a, v in per_agent.items()) +
+                     ".")
     python_section = f"""`{pb['command']}` (N = {pb['num_objects']}, random actions)
 
 - **Overhead of the Python step over the C++ step: {over:.1f} µs** (median over
@@ -396,8 +408,10 @@ The log's `alpha_c` column holds DORE's epsilon, `critic_loss` the loss of the f
 
 The networks' weights do not depend on the grid (fully convolutional), so the cost follows the
 cells: halving the cell size quadruples them (36 to 144), which costs the update about 3x and act
-a little (LibTorch's per-operator overhead dominates a batch of one); N enters through the masks
-and the number of choices act tries, not through the networks.
+a little (LibTorch's per-operator overhead dominates a batch of one). N does not enter the
+networks (the image has the same size for any N); it changes the masks and how many network
+passes act makes on a given state (one to grasp the target, two for a relocation, more when the
+chosen object has no free cell), which is the difference between the N = 5 and N = 15 rows.
 
 ## Scene calibration — `results/calibration/`
 
