@@ -44,7 +44,11 @@ class PythonAgent : public Agent {
 
   void reset(uint64_t seed) override {
     py::gil_scoped_acquire gil;
-    if (py::hasattr(instance_, "reset")) instance_.attr("reset")(seed);
+    try {
+      if (py::hasattr(instance_, "reset")) instance_.attr("reset")(seed);
+    } catch (py::error_already_set& e) {
+      throw UserError(name_ + ".reset raised " + std::string(e.what()));
+    }
   }
 
   Action act(const Observation& o) override {

@@ -27,8 +27,12 @@ inline int objectFromPython(py::handle h) {
   // bool is an int in Python; an object number given as True is a mistake, not 1.
   if (PyBool_Check(h.ptr()) || !PyIndex_Check(h.ptr()))
     throw UserError("action 'object' must be an integer, got " + typeName(h));
-  const long long v =
-      PyLong_AsLongLong(py::reinterpret_steal<py::object>(PyNumber_Index(h.ptr())).ptr());
+  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(h.ptr()));
+  if (!index) {  // an __index__ that raised
+    PyErr_Clear();
+    throw UserError("action 'object' must be an integer, got " + typeName(h));
+  }
+  const long long v = PyLong_AsLongLong(index.ptr());
   if (PyErr_Occurred()) {
     PyErr_Clear();
     throw UserError("action 'object' does not fit an integer");

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "agents/dore_grid.h"
 #include "agents/learning/learning_agent.h"
@@ -176,7 +178,30 @@ TEST(DoreTraining, TwoRunsRepeatAndAResumedRunContinuesExactly) {
   runTraining(options(dir + "/b", 160));
   const std::string log = readAll(dir + "/a/train_log.csv");
   EXPECT_EQ(log, readAll(dir + "/b/train_log.csv"));
-  EXPECT_NE(log.find(",0.9"), std::string::npos) << "epsilon is not in the log:\n" << log;
+  // The log's alpha_c column is epsilon: 1 while the replay fills (40 steps), then falling.
+  {
+    std::istringstream rows(log);
+    std::string line;
+    std::getline(rows, line);  // the header
+    double previous = 1.0;
+    bool fell = false;
+    while (std::getline(rows, line)) {
+      std::vector<std::string> cols;
+      std::stringstream fields(line);
+      for (std::string f; std::getline(fields, f, ',');) cols.push_back(f);
+      ASSERT_EQ(cols.size(), 10u) << line;
+      const long step = std::stol(cols[1]);
+      const double eps = std::stod(cols[6]);
+      if (step < 40) {
+        EXPECT_EQ(eps, 1.0) << line;
+      }
+      EXPECT_LE(eps, previous) << line;
+      EXPECT_GT(eps, 0.05) << line;  // 20000 decay steps: far from eps_end after 160
+      fell = fell || eps < 1.0;
+      previous = eps;
+    }
+    EXPECT_TRUE(fell) << "epsilon never fell:\n" << log;
+  }
   runTraining(options(dir + "/c", 80));
   TrainOptions more = options(dir + "/c", 160);
   more.resume = true;

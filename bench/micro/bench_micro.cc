@@ -177,15 +177,22 @@ BENCHMARK(BM_EnvRandomActions)->Unit(benchmark::kMillisecond)->Iterations(2000);
 
 }  // namespace
 
+// A learned agent with `params` set, freshly initialised for N objects (seed 1).
+std::unique_ptr<ortamp::Agent> initializedAgent(const std::string& name, int n,
+                                                const std::map<std::string, double>& params) {
+  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make(name);
+  for (const auto& [key, value] : params) agent->setParam(key, value);
+  dynamic_cast<ortamp::LearningAgent&>(*agent).initialize(n, 1);
+  return agent;
+}
+
 // A learned agent's update on a replay filled with 1000 copies of one transition (the cost of a
 // gradient step does not depend on the data), timed per learn() call.
 void timeUpdates(benchmark::State& state, const std::string& name, int n,
-                 const std::map<std::string, double>& params) {
-  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make(name);
+                 std::map<std::string, double> params) {
+  params["learning_starts"] = 0;
+  std::unique_ptr<ortamp::Agent> agent = initializedAgent(name, n, params);
   auto& learned = dynamic_cast<ortamp::LearningAgent&>(*agent);
-  for (const auto& [key, value] : params) agent->setParam(key, value);
-  agent->setParam("learning_starts", 0);
-  learned.initialize(n, 1);
   ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
   const ortamp::Observation obs = env.reset(3);
   for (int i = 0; i < 1000; ++i) learned.remember(obs, learned.explore(obs), -1.0, obs, false);
@@ -196,10 +203,8 @@ void timeUpdates(benchmark::State& state, const std::string& name, int n,
 // depend on their values). Arg 0: N; arg 1: eval_mode (1 argmax, 0 sample).
 void BM_HybridSacAct(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make("hybrid_sac");
-  auto& learned = dynamic_cast<ortamp::LearningAgent&>(*agent);
-  learned.initialize(n, 1);
-  agent->setParam("eval_mode", static_cast<double>(state.range(1)));
+  std::unique_ptr<ortamp::Agent> agent =
+      initializedAgent("hybrid_sac", n, {{"eval_mode", static_cast<double>(state.range(1))}});
   ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
   const ortamp::Observation obs = env.reset(3);
   agent->reset(1);
@@ -222,9 +227,8 @@ BENCHMARK(BM_HybridSacUpdate)->Arg(5)->Arg(15)->Unit(benchmark::kMillisecond);
 // depend on their values). Arg 0: N; arg 1: cell size in mm (80: 4 x 9 cells, 40: 8 x 18).
 void BM_DoreAct(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  std::unique_ptr<ortamp::Agent> agent = ortamp::AgentRegistry::instance().make("dore");
-  agent->setParam("cell_m", static_cast<double>(state.range(1)) / 1000.0);
-  dynamic_cast<ortamp::LearningAgent&>(*agent).initialize(n, 1);
+  std::unique_ptr<ortamp::Agent> agent =
+      initializedAgent("dore", n, {{"cell_m", static_cast<double>(state.range(1)) / 1000.0}});
   ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
   const ortamp::Observation obs = env.reset(3);
   for (auto _ : state) {

@@ -26,13 +26,27 @@ import numpy as np
 from . import _core
 from .spaces import HAVE_GYMNASIUM, Box, Dict, Discrete
 
+class Closable:
+    """close() and the context-manager protocol, as Gymnasium's envs have them."""
+
+    def close(self):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *args):
+        self.close()
+        return False
+
+
 if HAVE_GYMNASIUM:  # pragma: no cover - gymnasium is not a Debian package
     import gymnasium
 
     _EnvBase = gymnasium.Env
 else:
 
-    class _EnvBase:
+    class _EnvBase(Closable):
         """The parts of gymnasium.Env that code written against it relies on."""
 
         metadata = {}
@@ -53,16 +67,6 @@ else:
         def reset(self, *, seed=None, options=None):
             if seed is not None:
                 self._np_random = np.random.default_rng(seed)
-
-        def close(self):
-            pass
-
-        def __enter__(self):
-            return self
-
-        def __exit__(self, *args):
-            self.close()
-            return False
 
 
 MAX_SEED = 2**64 - 1

@@ -15,7 +15,7 @@ import secrets
 import numpy as np
 
 from . import _core
-from .env import MAX_SEED, action_space, check_seed, observation_space
+from .env import MAX_SEED, Closable, action_space, check_seed, observation_space
 from .spaces import Box, Dict, MultiDiscrete
 
 
@@ -40,7 +40,7 @@ def merge_infos(infos):
     return merged
 
 
-class VectorEnv:
+class VectorEnv(Closable):
     """n OrtampEnvs stepped in parallel by `workers` C++ threads (default: one per core)."""
 
     metadata = {"autoreset_mode": "same-step", "render_modes": []}
@@ -95,16 +95,6 @@ class VectorEnv:
                 reset_info["final_info"] = info
                 per_env.append(reset_info)
         return obs, rewards, terminated, truncated, merge_infos(per_env)
-
-    def close(self):
-        pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *args):
-        self.close()
-        return False
 
     def __repr__(self):
         return f"VectorEnv({self.num_envs}, num_objects={self.num_objects}, workers={self.workers})"

@@ -303,6 +303,8 @@ class Vector(unittest.TestCase):
         np.testing.assert_array_equal(infos["actions_taken"], [1, 1])
         with self.assertRaisesRegex(ortamp.OrtampError, "num_envs must be at least 1"):
             ortamp.VectorEnv(0, num_objects=5)
+        with ortamp.VectorEnv(2, num_objects=5, workers=1) as v:  # Gymnasium's context manager
+            self.assertEqual(v.reset(seed=4)[0].shape, (2, 10))
 
 
 class PythonAgentInTheBench(unittest.TestCase):
@@ -326,6 +328,25 @@ class PythonAgentInTheBench(unittest.TestCase):
                 self.assertGreater(float(r["planning_ms"]), 0)
                 self.assertEqual(r["error"], "")
                 self.assertGreaterEqual(int(r["attempts"]), 1)
+
+    def test_a_python_agent_that_raises_gets_the_error_in_its_records(self):
+        from ortamp import bench
+
+        class Broken:
+            name = "python_broken"
+
+            def act(self, obs):
+                raise RuntimeError("no idea")
+
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "bench")
+            bench.run([Broken], objects=[5], episodes=2, out=out, plots=False)
+            with open(os.path.join(out, "episodes.csv")) as f:
+                rows = list(csv.DictReader(f))
+            self.assertEqual(len(rows), 2)
+            for r in rows:
+                self.assertEqual(r["success"], "0")
+                self.assertIn("python_broken.act raised RuntimeError: no idea", r["error"])
 
     def test_bad_agent_specs_fail_with_one_line(self):
         from ortamp import bench
