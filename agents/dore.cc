@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <memory>
 #include <set>
@@ -172,6 +173,31 @@ class Dore : public LearningAgent {
     train_rng_.seed(splitmix64(seed ^ 0x646f7265ULL));
     env_steps_ = updates_ = 0;
     last_ = LearnStats{};
+  }
+
+  // The networks are fully convolutional, so a model learned for one N starts another: the
+  // curriculum of scripts/train_models.sh (N = 5, then 10 from it, then 15 from that). The grid
+  // and the layer sizes must match; the optimizers, the replay and the schedule start afresh.
+  void startFrom(const std::string& path) override {
+    assert(num_objects_ > 0 && "startFrom follows initialize");
+    torch::serialize::InputArchive a;
+    learning::openArchive(a, path, {"model", kAgentName, 0});
+    std::string text;
+    learning::readOrFail(path, [&] { text = learning::readString(a, "params"); });
+    const nlohmann::json params = nlohmann::json::parse(text, nullptr, false);
+    for (const auto& [key, value] :
+         {std::pair<const char*, double>{"cell_m", *cell_m_}, {"conv_channels", *conv_channels_}}) {
+      if (!params.is_object() || !params.contains(key) || !params[key].is_number())
+        throw UserError(path + ": not a usable file of this agent (no " + key + ")");
+      if (params[key].get<double>() != value)
+        throw UserError(path + ": learned with " + key + " = " + params[key].dump() +
+                        ", this run has " + nlohmann::json(value).dump() +
+                        " (--init-from needs the same grid and layer sizes)");
+    }
+    learning::loadModule(*q_object_, a, "q_object", path);
+    learning::loadModule(*q_place_, a, "q_place", path);
+    learning::hardUpdate(*q_object_target_, *q_object_);
+    learning::hardUpdate(*q_place_target_, *q_place_);
   }
 
   void remember(const Observation& obs, const Action& a, double reward, const Observation& next,
@@ -343,7 +369,9 @@ class Dore : public LearningAgent {
         if (t.object_cell == c.object_cell && t.place_cell >= 0)
           places_ok[static_cast<size_t>(t.place_cell)] = 0;
       const bool greedy2 = !(unitInterval(rng) < eps);
-      if (greedy2) qValues(q_place_, g, objects, c.object, &q2_);
+      // Network 2 only where it has a cell to choose (its forward pass is most of act's time).
+      const bool any_place = std::find(places_ok.begin(), places_ok.end(), 1) != places_ok.end();
+      if (greedy2 && any_place) qValues(q_place_, g, objects, c.object, &q2_);
       c.place_cell = greedy2 ? maskedArgmax(q2_.data(), places_ok) : uniformAllowed(places_ok, rng);
       if (c.place_cell >= 0) return c;
       objects_ok[static_cast<size_t>(c.object_cell)] = 0;  // nowhere to put it: another object

@@ -157,6 +157,66 @@ TEST_F(DoreGrid, ASavedModelActsAsItsAgentAndAFailedChoiceIsNotRepeated) {
   EXPECT_EQ(fresh->numObjects(), 0);
 }
 
+TEST(DoreTraining, AModelOfOneNStartsARunOfAnother) {
+  const std::string dir = testing_support::tempDir("dore_init_from");
+  auto source = makeDore();
+  source->setParam("conv_channels", 4);
+  source->initialize(3, 7);
+  source->save(dir + "/n03.pt");
+  // The weights come from the file, whatever the run's own seed drew.
+  const auto started = [&](uint64_t seed) {
+    auto a = makeDore();
+    a->setParam("conv_channels", 4);
+    a->initialize(5, seed);
+    a->startFrom(dir + "/n03.pt");
+    return a;
+  };
+  started(1)->save(dir + "/a.pt");
+  started(2)->save(dir + "/b.pt");
+  auto fresh = makeDore();
+  fresh->setParam("conv_channels", 4);
+  fresh->initialize(5, 1);
+  fresh->save(dir + "/fresh.pt");
+  EXPECT_EQ(readAll(dir + "/a.pt"), readAll(dir + "/b.pt"));
+  EXPECT_NE(readAll(dir + "/a.pt"), readAll(dir + "/fresh.pt"));
+
+  auto other_grid = makeDore();
+  other_grid->setParam("conv_channels", 4);
+  other_grid->setParam("cell_m", 0.04);
+  other_grid->initialize(5, 1);
+  expectUserError([&] { other_grid->startFrom(dir + "/n03.pt"); }, "learned with cell_m = 0.08");
+  auto other_width = makeDore();
+  other_width->initialize(5, 1);
+  expectUserError([&] { other_width->startFrom(dir + "/n03.pt"); },
+                  "learned with conv_channels = 4");
+  expectUserError([&] { fresh->startFrom(dir + "/none.pt"); }, "no such file");
+  auto sac = testing_support::makeLearned("hybrid_sac");
+  sac->initialize(3, 1);
+  expectUserError([&] { sac->startFrom(dir + "/n03.pt"); },
+                  "hybrid_sac cannot start from a saved model");
+
+  // Through the training loop: recorded in train_run.json; a refused model writes nothing.
+  TrainOptions t;
+  t.agent = "dore";
+  t.num_objects = 4;
+  t.steps = 30;
+  t.seed = 3;
+  t.out = dir + "/run";
+  t.progress = false;
+  t.plots = false;
+  t.params = {{"conv_channels", 4}, {"batch_size", 8}, {"learning_starts", 10}};
+  t.init_from = dir + "/n03.pt";
+  runTraining(t);
+  EXPECT_NE(readAll(dir + "/run/train_run.json").find("\"init_from\": \"" + t.init_from + "\""),
+            std::string::npos);
+  t.out = dir + "/refused";
+  t.params["cell_m"] = 0.04;
+  expectUserError([&] { runTraining(t); }, "learned with cell_m = 0.08");
+  EXPECT_TRUE(readAll(dir + "/refused/train_log.csv").empty());
+  std::ifstream none(dir + "/refused");
+  EXPECT_FALSE(none.good()) << "the refused run made its folder";
+}
+
 TEST(DoreTraining, TwoRunsRepeatAndAResumedRunContinuesExactly) {
   const std::string dir = testing_support::tempDir("dore_training");
   const auto options = [&](const std::string& out, int64_t steps) {

@@ -2,6 +2,9 @@
 // of the Agent interface. No LibTorch here: the trainer, the CLI and the bench see only this.
 //
 //   initialize(N, seed)   fresh networks for N objects, seeded (before the first step);
+//   startFrom(model)      after initialize: take the networks of a saved model as the starting
+//                         weights (`ortamp train --init-from`, a curriculum over N); an agent whose
+//                         networks' sizes depend on N refuses, and so does the default;
 //   explore(obs)          the action to take while training (sampled, or uniform before learning
 //                         starts);
 //   remember(...)         one transition into the agent's replay buffer;
@@ -21,6 +24,7 @@
 #include <vector>
 
 #include "agents/agent.h"
+#include "sim/errors.h"
 
 namespace ortamp {
 
@@ -39,6 +43,11 @@ class LearningAgent : public Agent {
   bool learned() const override { return true; }
 
   virtual void initialize(int num_objects, uint64_t seed) = 0;
+  // Throws UserError (one line naming the file) for a model this agent cannot start from.
+  virtual void startFrom(const std::string& model_path) {
+    throw UserError(name() + " cannot start from a saved model (--init-from " + model_path +
+                    "): only agents whose networks do not depend on N can (dore)");
+  }
   virtual int numObjects() const = 0;  // 0 before initialize or load
   virtual Action explore(const Observation& observation) = 0;
   // `terminal`: the episode ended in a state with no future (the target grasped); a truncation at

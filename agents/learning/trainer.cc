@@ -151,17 +151,19 @@ TrainSummary runTraining(const TrainOptions& opt) {
   } else {
     if (fileExists(ckpt) || fileExists(log_path))
       throw UserError(opt.out + " already holds a training run: give --resume or another --out");
-    makeDirectories(opt.out);
     agent->initialize(opt.num_objects, opt.seed);
+    if (!opt.init_from.empty()) agent->startFrom(opt.init_from);  // before anything is written
+    makeDirectories(opt.out);
     st.seed = opt.seed;
     writeFileAtomically(log_path, std::string(kLogHeader) + "\n");
   }
   {
     json params = json::object();
     for (const AgentParam& p : agent->params()) params[p.name] = p.value;
-    const json run = {{"agent", opt.agent},  {"objects", opt.num_objects}, {"steps", opt.steps},
-                      {"seed", opt.seed},    {"screen", opt.screen},       {"params", params},
-                      {"scene", scene_path}, {"command", opt.command_line}};
+    const json run = {
+        {"agent", opt.agent},  {"objects", opt.num_objects},  {"steps", opt.steps},
+        {"seed", opt.seed},    {"screen", opt.screen},        {"params", params},
+        {"scene", scene_path}, {"command", opt.command_line}, {"init_from", opt.init_from}};
     writeFileAtomically(run_path, run.dump(2) + "\n");
   }
 

@@ -32,6 +32,10 @@ struct TrainOptions {
   uint64_t seed = 0;
   std::string out;
   bool resume = false;
+  // A model of the same agent whose networks are the starting weights of a fresh run (possibly
+  // trained for another N: a curriculum). Read only when a run starts; a resumed run continues
+  // from its checkpoint, which already holds the networks.
+  std::string init_from;
   std::map<std::string, double> params;  // --param name=value (the agent's settings)
   std::string scene_path;                // empty: the default scene
   double checkpoint_seconds = 120;       // wall time between checkpoints
@@ -55,7 +59,8 @@ struct TrainSummary {
 
 // Throws UserError (one line, nothing in `out` overwritten) for bad options, an agent that is not
 // learned, a used output folder without --resume, and a checkpoint of another agent or N, cut
-// short or corrupt, or made with other parameters or another seed.
+// short or corrupt, or made with other parameters or another seed, and an --init-from model the
+// agent cannot start from.
 TrainSummary runTraining(const TrainOptions& options);
 
 // The seed of training episode `episode`'s instance: a derivation of its own, so no training

@@ -33,6 +33,9 @@ Runner addTrainCommand(CLI::App& app) {
                  "output folder: checkpoint.pt, model.pt, train_log.csv, curves.png")
       ->required();
   app.add_flag("--resume", o->train.resume, "continue the run in --out from its last checkpoint");
+  app.add_option("--init-from", o->train.init_from,
+                 "start from the networks of this model of the same agent, possibly for another "
+                 "N (a curriculum; dore only); read when a run starts, not on --resume");
   app.add_option("--param", o->params,
                  "agent setting NAME=VALUE, repeatable (ortamp agents --params)");
   app.add_option("--checkpoint-seconds", o->train.checkpoint_seconds,
@@ -70,6 +73,7 @@ Runner addTrainCommand(CLI::App& app) {
                      " --seed " + std::to_string(t.seed) + " --out " + t.out;
     for (const std::string& p : o->params) t.command_line += " --param " + p;
     if (o->screen) t.command_line += " --screen";
+    if (!t.init_from.empty()) t.command_line += " --init-from " + t.init_from;
     const TrainSummary s = runTraining(t);
     std::fprintf(stderr,
                  "trained %s for N = %d: %lld steps, %d episodes, success %.0f%% over the last "
