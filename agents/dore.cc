@@ -7,12 +7,15 @@
 //     0.08 m, a cylinder's diameter plus its clearance (4 x 9 cells on the default scene; 0.04 m
 //     gives 8 x 18).
 //   - State: the grid map itself, an occupancy image: channel 0 the obstacles, 1 the target, and
-//     for the second network 2 the object chosen (a 1 in the cell of each centre).
+//     for the second network 2 the object chosen (a 1 in the cell of each centre), then two
+//     coordinate channels (CoordConv), since what the nominal base reaches depends on where a
+//     cell is and a convolution alone cannot tell.
 //   - Network 1 ("which object"): one Q-value per cell, masked to cells holding an object; the
 //     target's cell means a_d = 0 (grasp the target), another the relocation of the object there.
 //     Network 2 ("where"): one Q-value per cell, masked to cells whose centre is inside the
 //     placement range, clear of every other object by 2 r + placement_gap_m, and not where the
-//     object already stands.
+//     object already stands. The gap is 0.03 m by default: the open fingers need about 21-24 mm
+//     beside a neighbour, and with 0.01 m most failed placements were the retreat hitting one.
 //   - Networks: small and fully convolutional (3x3 conv, 3x3 conv, a global summary of mean and
 //     max over the cells fed back to every cell, two 1x1 convs), so the weights do not depend on
 //     the grid size and the same design runs at both resolutions.
@@ -22,6 +25,8 @@
 //     Q1(s, c1) and Q2(s, c1, c2) regress to y (Huber loss); target networks are hard copies every
 //     target_update_steps updates; epsilon-greedy over the valid cells, linear from eps_start to
 //     eps_end over eps_decay_steps environment steps (uniform before learning_starts).
+//   - Curriculum: the weights do not depend on N, so `ortamp train --init-from` starts a run for
+//     one N from a model of another (scripts/train_models.sh: 5, then 10 from 5, then 15 from 10).
 //   - Base: DORE plans no base motion; the base stays at its nominal pose for every grasp and
 //     placement (a_c1 = the nominal x for both).
 // Evaluation (act): greedy. A failed step leaves the state unchanged, so the failed choice is
@@ -334,7 +339,7 @@ class Dore : public LearningAgent {
   // Q-values of one image through `net` (no graph), into `out`.
   void qValues(GridQNet& net, const dore::Grid& g, const std::vector<ObjectXY>& objects, int chosen,
                std::vector<float>* out) {
-    const int channels = chosen >= 0 ? 3 : 2;
+    const int channels = dore::imageChannels(chosen >= 0);
     image_.resize(static_cast<size_t>(channels * g.cells()));
     dore::drawImage(g, objects, chosen, image_.data());
     torch::InferenceMode no_autograd;
@@ -397,10 +402,11 @@ class Dore : public LearningAgent {
     if (!(*cell_m_ > 0)) throw UserError("dore: cell_m must be positive");
     num_objects_ = num_objects;
     model_cell_m_ = *cell_m_;
-    q_object_ = GridQNet(2, channels);
-    q_place_ = GridQNet(3, channels);
-    q_object_target_ = GridQNet(2, channels);
-    q_place_target_ = GridQNet(3, channels);
+    const int in1 = dore::imageChannels(false), in2 = dore::imageChannels(true);
+    q_object_ = GridQNet(in1, channels);
+    q_place_ = GridQNet(in2, channels);
+    q_object_target_ = GridQNet(in1, channels);
+    q_place_target_ = GridQNet(in2, channels);
     learning::hardUpdate(*q_object_target_, *q_object_);
     learning::hardUpdate(*q_place_target_, *q_place_);
     for (auto& p : q_object_target_->parameters()) p.set_requires_grad(false);
@@ -416,9 +422,11 @@ class Dore : public LearningAgent {
     replay_.sample(batch_size, train_rng_, &batch_);
     const int64_t b = batch_size, plane = g.cells();
     const size_t sd = static_cast<size_t>(2 * num_objects_);
-    images_.assign(static_cast<size_t>(b * 2 * plane), 0.0f);
-    next_images_.assign(static_cast<size_t>(b * 2 * plane), 0.0f);
-    place_images_.assign(static_cast<size_t>(b * 3 * plane), 0.0f);
+    const int64_t in1 = dore::imageChannels(false), in2 = dore::imageChannels(true);
+    const size_t size1 = static_cast<size_t>(in1 * plane), size2 = static_cast<size_t>(in2 * plane);
+    images_.assign(static_cast<size_t>(b) * size1, 0.0f);
+    next_images_.assign(static_cast<size_t>(b) * size1, 0.0f);
+    place_images_.assign(static_cast<size_t>(b) * size2, 0.0f);
     next_mask_.assign(static_cast<size_t>(b * plane), 0.0f);
     place_cells_.assign(static_cast<size_t>(b), 0);
     has_place_.assign(static_cast<size_t>(b), 0.0f);
@@ -430,8 +438,8 @@ class Dore : public LearningAgent {
       next.assign(batch_.next_state.begin() + static_cast<std::ptrdiff_t>(k * sd),
                   batch_.next_state.begin() + static_cast<std::ptrdiff_t>((k + 1) * sd));
       const std::vector<ObjectXY> objects = g.positions(state), objects2 = g.positions(next);
-      dore::drawImage(g, objects, -1, images_.data() + k * 2 * static_cast<size_t>(plane));
-      dore::drawImage(g, objects2, -1, next_images_.data() + k * 2 * static_cast<size_t>(plane));
+      dore::drawImage(g, objects, -1, images_.data() + k * size1);
+      dore::drawImage(g, objects2, -1, next_images_.data() + k * size1);
       const std::vector<char> ok = dore::objectMask(g, objects2);
       for (int64_t c = 0; c < plane; ++c)
         next_mask_[k * static_cast<size_t>(plane) + static_cast<size_t>(c)] =
@@ -441,14 +449,14 @@ class Dore : public LearningAgent {
       if (place >= 0) {
         place_cells_[k] = place;
         has_place_[k] = 1.0f;
-        dore::drawImage(g, objects, chosen,
-                        place_images_.data() + k * 3 * static_cast<size_t>(plane));
+        dore::drawImage(g, objects, chosen, place_images_.data() + k * size2);
       }
     }
     const auto image = [&](std::vector<float>& v, int64_t channels) {
       return torch::from_blob(v.data(), {b, channels, g.rows, g.cols}, torch::kFloat32);
     };
-    const Tensor s = image(images_, 2), s2 = image(next_images_, 2), sp = image(place_images_, 3);
+    const Tensor s = image(images_, in1), s2 = image(next_images_, in1),
+                 sp = image(place_images_, in2);
     const Tensor c1 = torch::from_blob(batch_.discrete.data(), {b, 1}, torch::kInt64);
     const Tensor c2 = torch::from_blob(place_cells_.data(), {b, 1}, torch::kInt64);
     const Tensor has_place = torch::from_blob(has_place_.data(), {b}, torch::kFloat32);

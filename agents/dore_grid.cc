@@ -58,12 +58,30 @@ std::vector<ObjectXY> Grid::positions(const std::vector<float>& state) const {
 
 void drawImage(const Grid& g, const std::vector<ObjectXY>& objects, int chosen, float* out) {
   const int plane = g.cells();
-  std::fill(out, out + (chosen >= 0 ? 3 : 2) * plane, 0.0f);
+  const int object_channels = chosen >= 0 ? 3 : 2;
+  std::fill(out, out + (object_channels + 2) * plane, 0.0f);
+  float* offset_x = out + object_channels * plane;
+  float* offset_y = offset_x + plane;
   for (size_t i = 0; i < objects.size(); ++i) {
     const int cell = g.cellOf(objects[i]);
     out[(i == 0 ? plane : 0) + cell] += 1.0f;
+    const ObjectXY centre = g.cellCentre(cell);
+    // Clamped: a centre on the range's edge may lie past the last cell's half.
+    offset_x[cell] =
+        static_cast<float>(std::clamp(2 * (objects[i].x_m - centre.x_m) / g.cell_m, -1.0, 1.0));
+    offset_y[cell] =
+        static_cast<float>(std::clamp(2 * (objects[i].y_m - centre.y_m) / g.cell_m, -1.0, 1.0));
   }
   if (chosen >= 0) out[2 * plane + g.cellOf(objects[static_cast<size_t>(chosen)])] = 1.0f;
+  float* x = offset_y + plane;
+  float* y = x + plane;
+  for (int cell = 0; cell < plane; ++cell) {
+    const ObjectXY centre = g.cellCentre(cell);
+    x[cell] = static_cast<float>(
+        2 * (centre.x_m - g.place_x_min_m) / (g.place_x_max_m - g.place_x_min_m) - 1);
+    y[cell] = static_cast<float>(
+        2 * (centre.y_m - g.place_y_min_m) / (g.place_y_max_m - g.place_y_min_m) - 1);
+  }
 }
 
 int objectInCell(const Grid& g, const std::vector<ObjectXY>& objects, int cell) {

@@ -6,7 +6,13 @@
 //   which holds every generated object's centre too); rows along x (depth, from the front), columns
 //   along y; cell (r, c) has index r * cols + c;
 //   channel 0: obstacles (a 1 in the cell of each obstacle's centre), channel 1: the target,
-//   channel 2 (the placement network only): the object chosen to move.
+//   channel 2 (the placement network only): the object chosen to move; then two offset channels:
+//   where in its cell an object's centre lies (x and y from the cell's centre, in half cells,
+//   so in [-1, 1]), since whether the fingers fit beside a neighbour turns on a centimetre and a
+//   cell is 8; then two coordinate channels (CoordConv, Liu et al. 2018): each cell centre's x and
+//   y, scaled to [-1, 1] over the placement range. A convolution alone is blind to where a cell
+//   is, and what the nominal base reaches depends on it (about two thirds of the board,
+//   results/calibration).
 //
 // Objects are known from the 2N-float state alone (the inverse of the Env's normalisation), so
 // the replay buffer stores states, not images.
@@ -39,8 +45,12 @@ struct Grid {
   std::vector<ObjectXY> positions(const std::vector<float>& state) const;
 };
 
-// Channels 0 and 1 (and 2 with `chosen` >= 0: the object at that state index) of one image,
-// written at `out` (channels x rows x cols floats).
+// Channels of the image network 1 reads (placement = false) or network 2 (placement = true).
+constexpr int imageChannels(bool placement) { return (placement ? 3 : 2) + 4; }
+
+// One image, written at `out` (imageChannels(chosen >= 0) x rows x cols floats): the object
+// channels (with `chosen` >= 0: the object at that state index in channel 2), then the offsets,
+// then the coordinates.
 void drawImage(const Grid& g, const std::vector<ObjectXY>& objects, int chosen, float* out);
 
 // The state index of the object whose centre lies in `cell` (the first in the numbering, so the

@@ -92,8 +92,8 @@ micro_rows = "\n".join([
     f"| hybrid_sac act, N = 5, argmax | {figure('BM_HybridSacAct/5/1')} | |",
     f"| hybrid_sac update (critics, actor, temperatures), N = 5 / 15 | "
     f"{figure('BM_HybridSacUpdate/5')} / {figure('BM_HybridSacUpdate/15')} | |",
-    f"| dore act, N = 15, 0.08 m / 0.04 m cells | {figure('BM_DoreAct/15/80')} / "
-    f"{figure('BM_DoreAct/15/40')} | ≤ 1 ms (planning time) |",
+    f"| dore act, N = 15, 0.08 m / 0.04 m cells | {figure('BM_DoreAct/15/80/16')} / "
+    f"{figure('BM_DoreAct/15/40/16')} | ≤ 1 ms (planning time) |",
 ])
 
 # The shipped learned models: how each was trained, and where it ended.
@@ -204,8 +204,12 @@ def verdict(n):
 
 dore_verdicts = "\n".join(v for v in (verdict(n) for n in ("5", "10", "15")) if v)
 dore_cost_rows = "\n".join(
-    f"| {n} | {cells} | {figure(f'BM_DoreAct/{n}/{mm}')} | {figure(f'BM_DoreUpdate/{n}/{mm}')} |"
-    for mm, cells in (("80", "0.08 m: 4 x 9"), ("40", "0.04 m: 8 x 18")) for n in ("5", "15"))
+    f"| {n} | {cells} | {ch} | {figure(f'BM_DoreAct/{n}/{mm}/{ch}')} | "
+    f"{figure(f'BM_DoreUpdate/{n}/{mm}/{ch}')} |"
+    for mm, cells, ch, ns in (("80", "0.08 m: 4 x 9", "16", ("5", "15")),
+                              ("40", "0.04 m: 8 x 18", "16", ("5", "15")),
+                              ("80", "0.08 m: 4 x 9", "32", ("15",)))
+    for n in ns)
 
 # How hybrid_sac acts at evaluation time (scripts/eval_modes.sh).
 eval_table = "Not measured yet."
@@ -383,7 +387,12 @@ of the object to move (the target's cell: grasp it), the second the cell it goes
 with target networks, epsilon-greedy over the valid cells, invalid objects and cells masked; the
 base stays at its nominal pose (DORE plans no base motion). Its hyperparameters are
 `agents/dore.json`, the same for every N; it was trained by the same loop as hybrid SAC
-(`ortamp train --agent dore`, `scripts/train_models.sh dore`), with the paper's step counts:
+(`ortamp train --agent dore`, `scripts/train_models.sh dore`), with the paper's step counts, as a
+curriculum over N: the networks are fully convolutional, so their weights do not depend on N, and
+the N = 10 run starts from the N = 5 model, the N = 15 run from the N = 10 one (`--init-from`,
+epsilon from 0.5 instead of 1; the replay, the optimizers and the schedule start afresh). The
+placement cells keep 0.03 m to every other object (`placement_gap_m`), room for the open fingers
+beside a neighbour: with 0.01 m most failed placements were the gripper's retreat hitting one.
 
 {dore_models_table}
 
@@ -402,16 +411,18 @@ The log's `alpha_c` column holds DORE's epsilon, `critic_loss` the loss of the f
 
 ### What DORE's cost grows with (`bench_micro`, untrained weights: the cost does not depend on them)
 
-| N | cell size: grid | act (both networks) | one update (both networks, batch 64) |
-|---|---|---|---|
+| N | cell size: grid | channels | act (both networks) | one update (both networks, batch 64) |
+|---|---|---|---|---|
 {dore_cost_rows}
 
 The networks' weights do not depend on the grid (fully convolutional), so the cost follows the
 cells: halving the cell size quadruples them (36 to 144), which costs the update about 3x and act
 a little (LibTorch's per-operator overhead dominates a batch of one). N does not enter the
 networks (the image has the same size for any N); it changes the masks and how many network
-passes act makes on a given state (one to grasp the target, two for a relocation, more when the
-chosen object has no free cell), which is the difference between the N = 5 and N = 15 rows.
+passes act makes on a given state (one to grasp the target, two for a relocation; none for an
+object with no free cell), which is the difference between the N = 5 and N = 15 rows. The
+shipped width is 16 channels per convolution: 32 cost act {figure('BM_DoreAct/15/80/32')} at
+N = 15 against {figure('BM_DoreAct/15/80/16')}.
 
 ## Scene calibration — `results/calibration/`
 

@@ -63,8 +63,39 @@ TEST_F(DoreGrid, PositionsFromTheStateImagesAndMasks) {
     EXPECT_NEAR(p[i].x_m, o.positions[i].x_m, 1e-6);  // the state is float
     EXPECT_NEAR(p[i].y_m, o.positions[i].y_m, 1e-6);
   }
-  std::vector<float> image(static_cast<size_t>(3 * g.cells()));
+  ASSERT_EQ(dore::imageChannels(true), 7);
+  ASSERT_EQ(dore::imageChannels(false), 6);
+  std::vector<float> image(static_cast<size_t>(7 * g.cells()));
   dore::drawImage(g, o.positions, 2, image.data());
+  // The coordinate channels: cell 0's centre is 0.04 m into the 0.31 x 0.71 m range on both
+  // axes, the last cell's 0.04 m short of the far end along y and 0.03 m short along x (4 rows of
+  // 0.08 m cover 0.32 m).
+  const auto at = [&](int channel, int cell) {
+    return image[static_cast<size_t>(channel * g.cells() + cell)];
+  };
+  EXPECT_NEAR(at(5, 0), 2 * 0.04 / 0.31 - 1, 1e-6);
+  EXPECT_NEAR(at(6, 0), 2 * 0.04 / 0.71 - 1, 1e-6);
+  EXPECT_NEAR(at(5, g.cells() - 1), 2 * 0.28 / 0.31 - 1, 1e-6);
+  EXPECT_NEAR(at(6, g.cells() - 1), 2 * 0.68 / 0.71 - 1, 1e-6);
+  EXPECT_NEAR(at(6, 4), 2 * 0.36 / 0.71 - 1, 1e-6);  // column 4 of 9
+  // The offsets: each object's centre from its cell's centre, in half cells; 0 where no object.
+  int empty_cells = 0;
+  for (int cell = 0; cell < g.cells(); ++cell)
+    if (dore::objectInCell(g, o.positions, cell) < 0) {
+      ++empty_cells;
+      EXPECT_EQ(at(3, cell), 0.0f);
+      EXPECT_EQ(at(4, cell), 0.0f);
+    }
+  EXPECT_GE(empty_cells, g.cells() - 5);
+  for (const ObjectXY& object : o.positions) {
+    const int cell = g.cellOf(object);
+    const ObjectXY centre = g.cellCentre(cell);
+    EXPECT_NEAR(at(3, cell), (object.x_m - centre.x_m) / 0.04, 1e-6);
+    EXPECT_NEAR(at(4, cell), (object.y_m - centre.y_m) / 0.04, 1e-6);
+  }
+  std::vector<float> small(static_cast<size_t>(6 * g.cells()));
+  dore::drawImage(g, o.positions, -1, small.data());
+  EXPECT_EQ(small[static_cast<size_t>(4 * g.cells())], at(5, 0));  // no channel 2 before them
   float obstacles = 0, target = 0, chosen = 0;
   for (int c = 0; c < g.cells(); ++c) {
     obstacles += image[static_cast<size_t>(c)];

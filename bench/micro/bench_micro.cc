@@ -223,12 +223,18 @@ void BM_HybridSacUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_HybridSacUpdate)->Arg(5)->Arg(15)->Unit(benchmark::kMillisecond);
 
+// dore's settings of a benchmark: arg 1 the cell size in mm (80: 4 x 9 cells, 40: 8 x 18), arg 2
+// the channels of each convolution (16, the shipped width, or 32).
+std::map<std::string, double> doreSettings(const benchmark::State& state) {
+  return {{"cell_m", static_cast<double>(state.range(1)) / 1000.0},
+          {"conv_channels", static_cast<double>(state.range(2))}};
+}
+
 // dore's act: network 1 on the grid map, then network 2 (untrained weights: the cost does not
-// depend on their values). Arg 0: N; arg 1: cell size in mm (80: 4 x 9 cells, 40: 8 x 18).
+// depend on their values). Arg 0: N.
 void BM_DoreAct(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  std::unique_ptr<ortamp::Agent> agent =
-      initializedAgent("dore", n, {{"cell_m", static_cast<double>(state.range(1)) / 1000.0}});
+  std::unique_ptr<ortamp::Agent> agent = initializedAgent("dore", n, doreSettings(state));
   ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
   const ortamp::Observation obs = env.reset(3);
   for (auto _ : state) {
@@ -237,22 +243,23 @@ void BM_DoreAct(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DoreAct)
-    ->Args({5, 80})
-    ->Args({15, 80})
-    ->Args({5, 40})
-    ->Args({15, 40})
+    ->Args({5, 80, 16})
+    ->Args({15, 80, 16})
+    ->Args({5, 40, 16})
+    ->Args({15, 40, 16})
+    ->Args({15, 80, 32})
     ->Unit(benchmark::kMicrosecond);
 
 // One dore update (both Q-networks, batch of the shipped size): its training cost per step.
 void BM_DoreUpdate(benchmark::State& state) {
-  timeUpdates(state, "dore", static_cast<int>(state.range(0)),
-              {{"cell_m", static_cast<double>(state.range(1)) / 1000.0}});
+  timeUpdates(state, "dore", static_cast<int>(state.range(0)), doreSettings(state));
 }
 BENCHMARK(BM_DoreUpdate)
-    ->Args({5, 80})
-    ->Args({15, 80})
-    ->Args({5, 40})
-    ->Args({15, 40})
+    ->Args({5, 80, 16})
+    ->Args({15, 80, 16})
+    ->Args({5, 40, 16})
+    ->Args({15, 40, 16})
+    ->Args({15, 80, 32})
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
