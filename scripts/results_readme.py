@@ -357,7 +357,10 @@ solvable (every success is a plan the environment executed), not a ceiling.
 
 `agents/hybrid_sac.cc` reads beside Fig. 2 and Eq. (1) of the paper; its hyperparameters are
 `agents/hybrid_sac.json`, the same for every N (as in the paper), each overridable with `--param`.
-Each model was trained on instances drawn freshly from the training seed (never the kept sets) by
+Both temperatures are tuned (α_d toward 0.5 · log N, α_c toward −4): with α_d fixed at 0.05 the
+discrete policy settled on relocating obstacles and stopped trying the target at N = 10 (training
+success 1 % at 60 K steps; tuned, 7 %, on seed 11, chosen on a validation set, seed 7, not on the
+kept sets). Each model was trained on instances drawn freshly from the training seed (never the kept sets) by
 the command beside it (`scripts/train_models.sh`; `scripts/reproduce.sh --train` reruns it), on
 one thread of this 2-core machine. Each folder keeps the progress lines (`train.log`), the log per
 episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:
@@ -382,7 +385,8 @@ from seed 7 (`results/eval_mode/validation`), and shown on the kept sets as well
 ## DORE, the grid-map DQN planner — `results/models/dore/`
 
 `agents/dore.cc` (its header lists the choices made where DORE's abstract leaves them open):
-two deep Q-networks in sequence on an occupancy image of the board, the first choosing the cell
+two deep Q-networks in sequence on an occupancy image of the board (plus, per cell, where in
+it an object's centre lies and where the cell is), the first choosing the cell
 of the object to move (the target's cell: grasp it), the second the cell it goes to, Double DQN
 with target networks, epsilon-greedy over the valid cells, invalid objects and cells masked; the
 base stays at its nominal pose (DORE plans no base motion). Its hyperparameters are
