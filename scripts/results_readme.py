@@ -74,6 +74,14 @@ def figure(run, key=None):
     return f"{b['real_time']:.3g} {b['time_unit']}"
 
 
+def ratio(a, b):
+    """How many times run a's time is run b's, as text ("2.6x"), or "not run"."""
+    ra, rb = micro.get(a), micro.get(b)
+    if not ra or not rb or ra["time_unit"] != rb["time_unit"]:
+        return "not run"
+    return f"{ra['real_time'] / rb['real_time']:.1f}x"
+
+
 step = "BM_EnvFullStep/iterations:300"
 micro_rows = "\n".join([
     f"| instance generation, N = 15 | {figure('BM_GenerateInstance/15')} | ≤ 1 ms |",
@@ -420,13 +428,14 @@ The log's `alpha_c` column holds DORE's epsilon, `critic_loss` the loss of the f
 {dore_cost_rows}
 
 The networks' weights do not depend on the grid (fully convolutional), so the cost follows the
-cells: halving the cell size quadruples them (36 to 144), which costs the update about 3x and act
-a little (LibTorch's per-operator overhead dominates a batch of one). N does not enter the
-networks (the image has the same size for any N); it changes the masks and how many network
-passes act makes on a given state (one to grasp the target, two for a relocation; none for an
-object with no free cell), which is the difference between the N = 5 and N = 15 rows. The
-shipped width is 16 channels per convolution: 32 cost act {figure('BM_DoreAct/15/80/32')} at
-N = 15 against {figure('BM_DoreAct/15/80/16')}.
+cells: halving the cell size quadruples them (36 to 144), which costs the update
+{ratio('BM_DoreUpdate/15/40/16', 'BM_DoreUpdate/15/80/16')} and act
+{ratio('BM_DoreAct/15/40/16', 'BM_DoreAct/15/80/16')} at N = 15. N does not enter the networks
+(the image has the same size for any N); it changes the masks and how many network passes act
+makes on a given state (one to grasp the target, two for a relocation; none for an object with no
+free cell), which is the difference between the N = 5 and N = 15 rows. The shipped width is 16
+channels per convolution; 32 cost act {ratio('BM_DoreAct/15/80/32', 'BM_DoreAct/15/80/16')} and
+the update {ratio('BM_DoreUpdate/15/80/32', 'BM_DoreUpdate/15/80/16')} as much at N = 15.
 
 ## Scene calibration — `results/calibration/`
 
