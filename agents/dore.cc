@@ -7,9 +7,11 @@
 //     0.08 m, a cylinder's diameter plus its clearance (4 x 9 cells on the default scene; 0.04 m
 //     gives 8 x 18).
 //   - State: the grid map itself, an occupancy image: channel 0 the obstacles, 1 the target, and
-//     for the second network 2 the object chosen (a 1 in the cell of each centre), then two
-//     coordinate channels (CoordConv), since what the nominal base reaches depends on where a
-//     cell is and a convolution alone cannot tell.
+//     for the second network 2 the object chosen (a 1 in the cell of each centre); then two
+//     offset channels (where in its cell each object's centre lies: whether the fingers fit
+//     beside a neighbour turns on a centimetre, and a cell is 8) and two coordinate channels
+//     (CoordConv: what the nominal base reaches depends on where a cell is, which a convolution
+//     alone cannot tell). agents/dore_grid.h has the layout.
 //   - Network 1 ("which object"): one Q-value per cell, masked to cells holding an object; the
 //     target's cell means a_d = 0 (grasp the target), another the relocation of the object there.
 //     Network 2 ("where"): one Q-value per cell, masked to cells whose centre is inside the

@@ -365,10 +365,14 @@ solvable (every success is a plan the environment executed), not a ceiling.
 
 `agents/hybrid_sac.cc` reads beside Fig. 2 and Eq. (1) of the paper; its hyperparameters are
 `agents/hybrid_sac.json`, the same for every N (as in the paper), each overridable with `--param`.
-Both temperatures are tuned (α_d toward 0.5 · log N, α_c toward −4): with α_d fixed at 0.05 the
-discrete policy settled on relocating obstacles and stopped trying the target at N = 10 (training
-success 1 % at 60 K steps; tuned, 7 %, on seed 11, chosen on a validation set, seed 7, not on the
-kept sets). Each model was trained on instances drawn freshly from the training seed (never the kept sets) by
+Both temperatures are tuned (α_d toward 0.5 · log N, α_c toward −4). With α_d fixed at 0.05
+(`--param autotune_alpha_d=0`, the setting of the previous shipped models) the N = 10 policy
+settled on relocating obstacles and stopped trying the target: 1 % training success over the last
+100 episodes at 60 K steps, 0 % on the validation set `results/eval_mode/validation` (seed 7,
+screened like the kept sets; `ortamp bench --instances results/eval_mode/validation`). Tuned, a
+probe with another training seed (`build/ortamp train --agent hybrid_sac --objects 10 --steps
+60000 --seed 11 --out DIR`) ended at 7 % and 6 % on that set; the choice was made there, not on
+the kept sets. Each model was trained on instances drawn freshly from the training seed (never the kept sets) by
 the command beside it (`scripts/train_models.sh`; `scripts/reproduce.sh --train` reruns it), on
 one thread of this 2-core machine. Each folder keeps the progress lines (`train.log`), the log per
 episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:

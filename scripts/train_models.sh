@@ -4,8 +4,9 @@
 # agent's one hyperparameter file (agents/AGENT.json). Each folder keeps the exact command (command.txt), the progress lines
 # (train.log), the per-episode log (train_log.csv), the curves (curves.png) and the model.
 # The checkpoints stay beside them but are not committed (they hold the replay buffer).
-# hybrid_sac runs N = 15 on one core and N = 5 then N = 10 on the other (about 50 minutes on 2
-# cores). dore runs a curriculum, one after another (about 40 minutes on one core): its networks are
+# hybrid_sac runs N = 15 on one core and N = 5 then N = 10 on the other (about 25 minutes on 2
+# cores, measured with a third training beside them). dore runs a curriculum, one after another
+# (about 30 minutes on one core, measured the same way): its networks are
 # fully convolutional, so N = 10 starts from the N = 5 model and N = 15 from the N = 10 one
 # (`--init-from`), with epsilon from 0.5 instead of 1 since the starting Q-values already know the
 # board.

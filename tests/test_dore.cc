@@ -225,6 +225,8 @@ TEST(DoreTraining, AModelOfOneNStartsARunOfAnother) {
   sac->initialize(3, 1);
   expectUserError([&] { sac->startFrom(dir + "/n03.pt"); },
                   "hybrid_sac cannot start from a saved model");
+  sac->save(dir + "/sac.pt");
+  expectUserError([&] { fresh->startFrom(dir + "/sac.pt"); }, "not of 'dore'");
 
   // Through the training loop: recorded in train_run.json; a refused model writes nothing.
   TrainOptions t;
@@ -238,8 +240,18 @@ TEST(DoreTraining, AModelOfOneNStartsARunOfAnother) {
   t.params = {{"conv_channels", 4}, {"batch_size", 8}, {"learning_starts", 10}};
   t.init_from = dir + "/n03.pt";
   runTraining(t);
-  EXPECT_NE(readAll(dir + "/run/train_run.json").find("\"init_from\": \"" + t.init_from + "\""),
-            std::string::npos);
+  const std::string recorded = "\"init_from\": \"" + t.init_from + "\"";
+  EXPECT_NE(readAll(dir + "/run/train_run.json").find(recorded), std::string::npos);
+  // A resume needs no --init-from and keeps the record; another model is refused.
+  TrainOptions more = t;
+  more.resume = true;
+  more.steps = 40;
+  more.init_from.clear();
+  runTraining(more);
+  EXPECT_NE(readAll(dir + "/run/train_run.json").find(recorded), std::string::npos);
+  more.steps = 50;
+  more.init_from = dir + "/a.pt";
+  expectUserError([&] { runTraining(more); }, "started from --init-from " + t.init_from);
   t.out = dir + "/refused";
   t.params["cell_m"] = 0.04;
   expectUserError([&] { runTraining(t); }, "learned with cell_m = 0.08");

@@ -42,6 +42,7 @@ struct LoopState {
   int64_t draws = 0;  // instances drawn (screened-out draws included)
   double seconds = 0;
   uint64_t seed = 0;
+  std::string init_from;   // the model the run started from (empty: fresh networks)
   std::deque<int> recent;  // success of the last 100 episodes
   std::deque<double> recent_reward;
 
@@ -51,6 +52,7 @@ struct LoopState {
                 {"draws", draws},
                 {"seconds", seconds},
                 {"seed", std::to_string(seed)},
+                {"init_from", init_from},
                 {"recent", recent},
                 {"recent_reward", recent_reward}}
         .dump();
@@ -64,6 +66,7 @@ struct LoopState {
       s.draws = j.at("draws").get<int64_t>();
       s.seconds = j.at("seconds").get<double>();
       s.seed = std::stoull(j.at("seed").get<std::string>());
+      s.init_from = j.value("init_from", std::string());  // absent in runs made before it
       for (int v : j.at("recent")) s.recent.push_back(v);
       for (double v : j.at("recent_reward")) s.recent_reward.push_back(v);
     } catch (const std::exception& e) {
@@ -147,6 +150,11 @@ TrainSummary runTraining(const TrainOptions& opt) {
           throw UserError(ckpt + ": trained with " + name + " = " + json(p.value).dump() +
                           ", --param asks for " + json(value).dump() +
                           " (a resumed run keeps its parameters)");
+    if (!opt.init_from.empty() && opt.init_from != st.init_from)
+      throw UserError(
+          ckpt + ": started from " +
+          (st.init_from.empty() ? std::string("fresh networks") : "--init-from " + st.init_from) +
+          ", not --init-from " + opt.init_from);
     truncateLog(log_path, st.episode);
   } else {
     if (fileExists(ckpt) || fileExists(log_path))
@@ -155,6 +163,7 @@ TrainSummary runTraining(const TrainOptions& opt) {
     if (!opt.init_from.empty()) agent->startFrom(opt.init_from);  // before anything is written
     makeDirectories(opt.out);
     st.seed = opt.seed;
+    st.init_from = opt.init_from;
     writeFileAtomically(log_path, std::string(kLogHeader) + "\n");
   }
   {
@@ -163,7 +172,7 @@ TrainSummary runTraining(const TrainOptions& opt) {
     const json run = {
         {"agent", opt.agent},  {"objects", opt.num_objects},  {"steps", opt.steps},
         {"seed", opt.seed},    {"screen", opt.screen},        {"params", params},
-        {"scene", scene_path}, {"command", opt.command_line}, {"init_from", opt.init_from}};
+        {"scene", scene_path}, {"command", opt.command_line}, {"init_from", st.init_from}};
     writeFileAtomically(run_path, run.dump(2) + "\n");
   }
 

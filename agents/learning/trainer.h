@@ -34,7 +34,8 @@ struct TrainOptions {
   bool resume = false;
   // A model of the same agent whose networks are the starting weights of a fresh run (possibly
   // trained for another N: a curriculum). Read only when a run starts; a resumed run continues
-  // from its checkpoint, which already holds the networks.
+  // from its checkpoint, which holds the networks and the path (train_run.json keeps it; another
+  // path on --resume is refused).
   std::string init_from;
   std::map<std::string, double> params;  // --param name=value (the agent's settings)
   std::string scene_path;                // empty: the default scene

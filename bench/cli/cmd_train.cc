@@ -35,7 +35,7 @@ Runner addTrainCommand(CLI::App& app) {
   app.add_flag("--resume", o->train.resume, "continue the run in --out from its last checkpoint");
   app.add_option("--init-from", o->train.init_from,
                  "start from the networks of this model of the same agent, possibly for another "
-                 "N (a curriculum; dore only); read when a run starts, not on --resume");
+                 "N (a curriculum; dore only); read when a run starts (--resume may leave it out)");
   app.add_option("--param", o->params,
                  "agent setting NAME=VALUE, repeatable (ortamp agents --params)");
   app.add_option("--checkpoint-seconds", o->train.checkpoint_seconds,
