@@ -28,7 +28,8 @@
 //     target_update_steps updates; epsilon-greedy over the valid cells, linear from eps_start to
 //     eps_end over eps_decay_steps environment steps (uniform before learning_starts).
 //   - Curriculum: the weights do not depend on N, so `ortamp train --init-from` starts a run for
-//     one N from a model of another (scripts/train_models.sh: 5, then 10 from 5, then 15 from 10).
+//     one N from a model of another (scripts/train_models.sh: 5, then 10 from 5; the N = 15 model
+//     is the N = 10 one as it is, `--steps 0`, as every fine-tuning at N = 15 tried unlearned it).
 //   - Base: DORE plans no base motion; the base stays at its nominal pose for every grasp and
 //     placement (a_c1 = the nominal x for both).
 // Evaluation (act): greedy. A failed step leaves the state unchanged, so the failed choice is
@@ -183,7 +184,7 @@ class Dore : public LearningAgent {
   }
 
   // The networks are fully convolutional, so a model learned for one N starts another: the
-  // curriculum of scripts/train_models.sh (N = 5, then 10 from it, then 15 from that). The grid
+  // curriculum of scripts/train_models.sh (N = 5, then 10 from it, 15 as 10 is). The grid
   // and the layer sizes must match; the optimizers, the replay and the schedule start afresh.
   void startFrom(const std::string& path) override {
     assert(num_objects_ > 0 && "startFrom follows initialize");

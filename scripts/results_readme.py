@@ -117,13 +117,20 @@ def model_tables(agent):
             continue
         with open(os.path.join(d, "train_log.csv"), newline="") as f:
             log_rows = list(csv.DictReader(f))
+        command = open(os.path.join(d, "command.txt")).read().strip()
+        bench = summary["agents"].get(agent, {}).get(str(int(n)), {})
+        bench_rate = f"{100 * bench['success_rate']:.0f} %" if bench else "not benched"
+        if not log_rows:  # --steps 0: a model of another N, used as it is
+            start = json.load(open(os.path.join(d, "train_run.json"))).get("init_from", "?")
+            model_rows.append(
+                f"| {int(n)} | `{command}` | 0: `{start}` as it is "
+                f"({paper_steps[str(int(n))] // 1000} K in the paper) | 0 | – | – | {bench_rate} |")
+            curve_rows.append(f"| {int(n)} | none: no training at this N (`{start}` as it is) |")
+            continue
         rate100 = 100 * sum(int(r["success"]) for r in log_rows[-100:]) / max(len(log_rows[-100:]), 1)
         rate10 = 100 * sum(int(r["success"]) for r in log_rows[-10:]) / max(len(log_rows[-10:]), 1)
         done = [line for line in open(os.path.join(d, "train.log")) if line.startswith("trained ")]
         secs = done[-1].split(", ")[-1].split(";")[0] if done else "?"
-        bench = summary["agents"].get(agent, {}).get(str(int(n)), {})
-        bench_rate = f"{100 * bench['success_rate']:.0f} %" if bench else "not benched"
-        command = open(os.path.join(d, "command.txt")).read().strip()
         model_rows.append(
             f"| {int(n)} | `{command}` | {log_rows[-1]['step']} "
             f"({paper_steps[str(int(n))] // 1000} K in the paper) | {len(log_rows)} | {secs} | "
@@ -379,8 +386,18 @@ episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:
 
 {models_table}
 
-The step counts are the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps). The
-training success counts sampled actions (exploration); the bench's uses the evaluation rule below.
+The step counts are the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps), except
+N = 5 and N = 10, whose training success was still rising at the paper's counts. N = 5: 61 %
+in the last tenth of a 40 K run; the same command to 100 K steps scored 78 % on the validation
+set, to 250 K steps 88 % (60 % at 40 K). The shipped run was the 100 K one continued with
+`--resume --steps 250000` (a resumed run repeats an uninterrupted one bit for bit, tested); its
+training success over the last 100 episodes first reached 90 % at step 144 K, about 20 minutes
+into the run (860 s for the first 100 K steps, then 130 steps/s; a second training ran beside
+it). N = 10: by tenths of a 60 K run 0, 0.3, 1.8, 1.5, 2.8, 5.4, 4.8, 4.6, 4.3, 6.7 %; to 150 K steps it scored 20 % on the
+validation set against 8 % at 60 K, and its training success levels off at about 10 % after
+100 K. N = 15 stays at the paper's 100 K: continued to 200 K, it succeeded in 4 of its 6670
+episodes after 100 K. The training success counts sampled actions (exploration); the bench's
+uses the evaluation rule below.
 Success on the kept sets, the paper's figures as the floor: {targets_line}.
 
 {curves_table}
@@ -403,10 +420,15 @@ of the object to move (the target's cell: grasp it), the second the cell it goes
 with target networks, epsilon-greedy over the valid cells, invalid objects and cells masked; the
 base stays at its nominal pose (DORE plans no base motion). Its hyperparameters are
 `agents/dore.json`, the same for every N; it was trained by the same loop as hybrid SAC
-(`ortamp train --agent dore`, `scripts/train_models.sh dore`), with the paper's step counts, as a
-curriculum over N: the networks are fully convolutional, so their weights do not depend on N, and
-the N = 10 run starts from the N = 5 model, the N = 15 run from the N = 10 one (`--init-from`,
-epsilon from 0.5 instead of 1; the replay, the optimizers and the schedule start afresh). The
+(`ortamp train --agent dore`, `scripts/train_models.sh dore`), with the paper's step counts for
+N = 5 and 10, as a curriculum over N: the networks are fully convolutional, so their weights do not depend on N, and
+the N = 10 run starts from the N = 5 model (`--init-from`, epsilon from 0.5 instead of 1; the
+replay, the optimizers and the schedule start afresh). The N = 15 model is the N = 10 model as it
+is (`--steps 0`): every fine-tuning at N = 15 tried (100 K steps from the N = 10 model with
+epsilon from 0.5, from 0.2, and from 0.05 with a quarter of the learning rate) ended with 0 %
+on both validation sets (seed 7, and 50 instances at N = 15 from seed 8), where the N = 10
+model as it is scores 2 % and 8 % (vfh_plus: 0 % and 6 %). The N = 15 training drifts toward
+relocating without end: its training success fell from about 3 % in the first tenth to 0-1 %. The
 placement cells keep 0.03 m to every other object (`placement_gap_m`), room for the open fingers
 beside a neighbour: with 0.01 m most failed placements were the gripper's retreat hitting one.
 

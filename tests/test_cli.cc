@@ -554,6 +554,8 @@ TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
        "hybrid_sac cannot start from a saved model"},
       {"train --agent dore --objects 5 --steps 10 --seed 1 --init-from DIR/none.pt --out OUT",
        "none.pt: no such file"},
+      {"train --agent dore --objects 5 --steps 0 --seed 1 --out OUT", "0 only with --init-from"},
+      {"train --agent dore --objects 5 --steps -1 --seed 1 --out OUT", "--steps"},
       {"bench --agents hybrid_sac --models DIR --out OUT", "hybrid_sac needs a model for N = 5"},
       {"render-episode --agent hybrid_sac --objects 5 --models DIR --out OUT",
        "hybrid_sac needs a model for N = 5"},

@@ -2,6 +2,7 @@
 // files, its evaluation memory, and its training's repeatability through the shared loop.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -258,6 +259,20 @@ TEST(DoreTraining, AModelOfOneNStartsARunOfAnother) {
   EXPECT_TRUE(readAll(dir + "/refused/train_log.csv").empty());
   std::ifstream none(dir + "/refused");
   EXPECT_FALSE(none.good()) << "the refused run made its folder";
+
+  // Zero steps: the starting model for the run's N as it is, and no episode in the log.
+  TrainOptions zero = t;
+  zero.num_objects = 5;
+  zero.steps = 0;
+  zero.out = dir + "/zero";
+  zero.params = {{"conv_channels", 4}};
+  runTraining(zero);
+  EXPECT_EQ(readAll(dir + "/zero/model.pt"), readAll(dir + "/a.pt"));
+  const std::string log = readAll(dir + "/zero/train_log.csv");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << "the header only: " << log;
+  zero.out = dir + "/zero_fresh";
+  zero.init_from.clear();
+  expectUserError([&] { runTraining(zero); }, "0 only with --init-from");
 }
 
 TEST(DoreTraining, TwoRunsRepeatAndAResumedRunContinuesExactly) {

@@ -114,7 +114,9 @@ uint64_t trainingInstanceSeed(uint64_t seed, int num_objects, int64_t episode) {
 
 TrainSummary runTraining(const TrainOptions& opt) {
   if (opt.num_objects < 1) throw UserError("--objects must be at least 1");
-  if (opt.steps < 1) throw UserError("--steps must be at least 1");
+  if (opt.steps < 0 || (opt.steps == 0 && opt.init_from.empty()))
+    throw UserError(
+        "--steps must be at least 1 (0 only with --init-from: the starting model as it is)");
   if (opt.out.empty()) throw UserError("--out is required");
   if (!(opt.checkpoint_seconds > 0)) throw UserError("--checkpoint-seconds must be positive");
   const AgentRegistry& registry = AgentRegistry::instance();
@@ -265,7 +267,9 @@ TrainSummary runTraining(const TrainOptions& opt) {
   std::fclose(log);
   agent->save(opt.out + "/model.pt");
   if (opt.progress) progress(true);
-  if (opt.plots) {
+  if (opt.plots && st.episode == 0) {
+    std::fprintf(stderr, "no episode was run: no curves to draw\n");
+  } else if (opt.plots) {
     const std::string cmd = "/usr/bin/python3 '" + std::string(ORTAMP_SOURCE_DIR) +
                             "/scripts/plot_training.py' '" + log_path + "' '" + opt.out +
                             "/curves.png' >/dev/null";

@@ -35,7 +35,8 @@ struct TrainOptions {
   // A model of the same agent whose networks are the starting weights of a fresh run (possibly
   // trained for another N: a curriculum). Read only when a run starts; a resumed run continues
   // from its checkpoint, which holds the networks and the path (train_run.json keeps it; another
-  // path on --resume is refused).
+  // path on --resume is refused). With steps = 0 the run trains nothing: model.pt is the
+  // starting model for num_objects as it is (a transfer to another N without fine-tuning).
   std::string init_from;
   std::map<std::string, double> params;  // --param name=value (the agent's settings)
   std::string scene_path;                // empty: the default scene

@@ -23,9 +23,10 @@ Runner addTrainCommand(CLI::App& app) {
       ->required()
       ->check(atLeast(1));
   app.add_option("--steps", o->train.steps,
-                 "environment steps (training stops at the first episode end at or after them)")
+                 "environment steps (training stops at the first episode end at or after them); "
+                 "0 with --init-from writes the starting model for this N as it is")
       ->required()
-      ->check(atLeast(1));
+      ->check(atLeast(0));
   app.add_option("--seed", o->train.seed, "training seed (instances, planners, networks)")
       ->required()
       ->check(seedValue());
@@ -75,6 +76,13 @@ Runner addTrainCommand(CLI::App& app) {
     if (o->screen) t.command_line += " --screen";
     if (!t.init_from.empty()) t.command_line += " --init-from " + t.init_from;
     const TrainSummary s = runTraining(t);
+    if (s.episodes == 0) {
+      std::fprintf(stderr,
+                   "wrote the starting model for N = %d as it is (0 steps, from %s): "
+                   "%s/{model.pt,checkpoint.pt,train_log.csv}\n",
+                   t.num_objects, t.init_from.c_str(), t.out.c_str());
+      return 0;
+    }
     std::fprintf(stderr,
                  "trained %s for N = %d: %lld steps, %d episodes, success %.0f%% over the last "
                  "100, %.0f s; wrote %s/{model.pt,checkpoint.pt,train_log.csv%s}\n",
