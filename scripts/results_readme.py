@@ -393,8 +393,8 @@ set, to 250 K steps 88 % (60 % at 40 K). The shipped run was the 100 K one conti
 `--resume --steps 250000` (a resumed run repeats an uninterrupted one bit for bit, tested); its
 training success over the last 100 episodes first reached 90 % at step 144 K, about 20 minutes
 into the run (860 s for the first 100 K steps, then 130 steps/s; a second training ran beside
-it). N = 10: by tenths of a 60 K run 0, 0.3, 1.8, 1.5, 2.8, 5.4, 4.8, 4.6, 4.3, 6.7 %; to 150 K steps it scored 20 % on the
-validation set against 8 % at 60 K, and its training success levels off at about 10 % after
+it). N = 10: by tenths of a 60 K run 0, 0.3, 1.8, 1.5, 2.8, 5.4, 4.8, 4.6, 4.3, 6.7 %; to
+150 K steps it scored 20 % on the validation set against 8 % at 60 K, and its training success levels off at about 10 % after
 100 K. N = 15 stays at the paper's 100 K: continued to 200 K, it succeeded in 4 of its 6670
 episodes after 100 K. The training success counts sampled actions (exploration); the bench's
 uses the evaluation rule below.
