@@ -108,6 +108,12 @@ micro_rows = "\n".join([
 paper_steps = {"5": 40000, "10": 60000, "15": 100000}
 
 
+def training_seconds(d):
+    """The wall time a training run reports on its last "trained ..." line of train.log, or None."""
+    done = [line for line in open(os.path.join(d, "train.log")) if line.startswith("trained ")]
+    return float(done[-1].split(", ")[-1].split(" s")[0]) if done else None
+
+
 def model_tables(agent):
     """(models table, curves table) of results/models/AGENT/nNN."""
     model_rows, curve_rows = [], []
@@ -129,8 +135,8 @@ def model_tables(agent):
             continue
         rate100 = 100 * sum(int(r["success"]) for r in log_rows[-100:]) / max(len(log_rows[-100:]), 1)
         rate10 = 100 * sum(int(r["success"]) for r in log_rows[-10:]) / max(len(log_rows[-10:]), 1)
-        done = [line for line in open(os.path.join(d, "train.log")) if line.startswith("trained ")]
-        secs = done[-1].split(", ")[-1].split(";")[0] if done else "?"
+        seconds = training_seconds(d)
+        secs = f"{seconds:.0f} s" if seconds is not None else "?"
         model_rows.append(
             f"| {int(n)} | `{command}` | {log_rows[-1]['step']} "
             f"({paper_steps[str(int(n))] // 1000} K in the paper) | {len(log_rows)} | {secs} | "
@@ -143,6 +149,28 @@ def model_tables(agent):
     curves = ("| N | curves: episode length, episode reward, success rate (last 100 and, "
               "as the paper, last 10 episodes) |\n|---|---|\n" + "\n".join(curve_rows))
     return models, curves
+
+
+def first_reaching(agent, n, percent):
+    """When the training success over the last 100 episodes first reached `percent`: the step, and
+    the wall time estimated at the run's mean rate, as text; "never" if it did not."""
+    d = os.path.join(root, "models", agent, f"n{n}")
+    try:
+        with open(os.path.join(d, "train_log.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+        seconds = training_seconds(d)
+    except OSError:
+        return "not trained"
+    window = []
+    for r in rows:
+        window = (window + [int(r["success"])])[-100:]
+        if len(window) == 100 and sum(window) >= percent:
+            step = int(r["step"])
+            if seconds is None:
+                return f"step {step // 1000} K"
+            minutes = seconds * step / int(rows[-1]["step"]) / 60
+            return f"step {step // 1000} K, about {minutes:.0f} minutes in at the run's mean rate"
+    return "never"
 
 
 models_table, curves_table = model_tables("hybrid_sac")
@@ -387,17 +415,20 @@ episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:
 {models_table}
 
 The step counts are the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps), except
-N = 5 and N = 10, whose training success was still rising at the paper's counts. N = 5: 61 %
-in the last tenth of a 40 K run; the same command to 100 K steps scored 78 % on the validation
-set, to 250 K steps 88 % (60 % at 40 K). The shipped run was the 100 K one continued with
-`--resume --steps 250000` (a resumed run repeats an uninterrupted one bit for bit, tested); its
-training success over the last 100 episodes first reached 90 % at step 144 K, about 20 minutes
-into the run (860 s for the first 100 K steps, then 130 steps/s; a second training ran beside
-it). N = 10: by tenths of a 60 K run 0, 0.3, 1.8, 1.5, 2.8, 5.4, 4.8, 4.6, 4.3, 6.7 %; to
-150 K steps it scored 20 % on the validation set against 8 % at 60 K, and its training success levels off at about 10 % after
-100 K. N = 15 stays at the paper's 100 K: continued to 200 K, it succeeded in 4 of its 6670
-episodes after 100 K. The training success counts sampled actions (exploration); the bench's
-uses the evaluation rule below.
+N = 5 and N = 10, whose training success was still rising at the paper's counts (the models
+shipped before, commit 7894300: N = 5 at 61 % in the last tenth of its 40 K steps; N = 10 by
+tenths of its 60 K steps 0, 0.3, 1.8, 1.5, 2.8, 5.4, 4.8, 4.6, 4.3, 6.7 %). The same commands
+with more steps, on the validation set (`build/ortamp bench --agents hybrid_sac --instances
+results/eval_mode/validation --models DIR …`): N = 5 60 % at 40 K, 78 % at 100 K, 88 % at 250 K;
+N = 10 8 % at 60 K, 20 % at 150 K, where its training success levels off at about 10 % from
+100 K. The shipped N = 5 run is the 100 K one continued with `--resume --steps 250000` (a resumed
+run repeats an uninterrupted one bit for bit, tested; `train.log` holds both parts, and a second
+training ran beside it). Its training success over the last 100 episodes first reached 90 % at
+{first_reaching("hybrid_sac", "05", 90)}.
+N = 15 stays at the paper's 100 K: continued to 200 K (`--resume --steps 200000` on a copy of its
+folder) it succeeded in 4 of its 6670 episodes after 100 K. The training success counts sampled
+actions (exploration); the bench's uses the
+evaluation rule below.
 Success on the kept sets, the paper's figures as the floor: {targets_line}.
 
 {curves_table}
@@ -421,14 +452,17 @@ with target networks, epsilon-greedy over the valid cells, invalid objects and c
 base stays at its nominal pose (DORE plans no base motion). Its hyperparameters are
 `agents/dore.json`, the same for every N; it was trained by the same loop as hybrid SAC
 (`ortamp train --agent dore`, `scripts/train_models.sh dore`), with the paper's step counts for
-N = 5 and 10, as a curriculum over N: the networks are fully convolutional, so their weights do not depend on N, and
-the N = 10 run starts from the N = 5 model (`--init-from`, epsilon from 0.5 instead of 1; the
-replay, the optimizers and the schedule start afresh). The N = 15 model is the N = 10 model as it
-is (`--steps 0`): every fine-tuning at N = 15 tried (100 K steps from the N = 10 model with
-epsilon from 0.5, from 0.2, and from 0.05 with a quarter of the learning rate) ended with 0 %
-on both validation sets (seed 7, and 50 instances at N = 15 from seed 8), where the N = 10
-model as it is scores 2 % and 8 % (vfh_plus: 0 % and 6 %). The N = 15 training drifts toward
-relocating without end: its training success fell from about 3 % in the first tenth to 0-1 %. The
+N = 5 and 10, as a curriculum over N: the networks are fully convolutional, so their weights do
+not depend on N, and the N = 10 run starts from the N = 5 model (`--init-from`, epsilon from 0.5
+instead of 1; the replay, the optimizers and the schedule start afresh). The N = 15 model is the
+N = 10 model as it is (`--steps 0`). Every fine-tuning at N = 15 tried (`build/ortamp train
+--agent dore --objects 15 --steps 100000 --seed 1 --init-from results/models/dore/n10/model.pt
+--out DIR` with `--param eps_start=0.5`, with `eps_start=0.2`, and with `eps_start=0.05
+--param lr=0.0001`) ended with 0 % on both validation sets: `results/eval_mode/validation`
+(seed 7) and 50 instances at N = 15 from seed 8 (`build/ortamp instances --objects 15 --count
+50 --seed 8 --queries 1500 --episode-seeds 1 --out DIR`). The N = 10 model as it is scores 2 %
+and 8 % there (vfh_plus: 0 % and 6 %). The N = 15 training drifts toward relocating without end:
+its training success fell from about 3 % in the first tenth to 0-1 %. The
 placement cells keep 0.03 m to every other object (`placement_gap_m`), room for the open fingers
 beside a neighbour: with 0.01 m most failed placements were the gripper's retreat hitting one.
 

@@ -1,23 +1,35 @@
 #!/usr/bin/env bash
 # Trains the shipped models of a learned agent (results/models/AGENT/nNN/: hybrid_sac or dore)
 # with the paper's step counts (Fig. 5: 40 K, 60 K and 100 K steps for N = 5, 10, 15), except
-# hybrid_sac's N = 5 and N = 10, which run 250 K and 150 K: their success was still rising at the
-# paper's counts (results/README.md), and the agent's one hyperparameter file (agents/AGENT.json). Each folder keeps the exact command (command.txt), the progress lines
-# (train.log), the per-episode log (train_log.csv), the curves (curves.png) and the model.
-# The checkpoints stay beside them but are not committed (they hold the replay buffer).
-# hybrid_sac runs N = 15 on one core and N = 5 then N = 10 on the other (about an hour on 2 cores:
-# N = 5 about 30 minutes, N = 10 about 20, each with a second training beside it). dore runs a curriculum, one after another
-# (about 15 minutes on one core): its networks are fully convolutional, so N = 10 starts from the
-# N = 5 model (`--init-from`), with epsilon from 0.5 instead of 1 since the starting Q-values
-# already know the board, and N = 15 is the N = 10 model as it is (`--steps 0`): every
-# fine-tuning at N = 15 tried (epsilon from 0.5, from 0.2, from 0.05 with a quarter of the
-# learning rate; 100 K steps each) took its validation success to 0 (results/README.md).
+# hybrid_sac's N = 5 and N = 10, which run 250 K and 150 K (their success was still rising at the
+# paper's counts; results/README.md), and the agent's one hyperparameter file (agents/AGENT.json).
+# Each folder keeps the exact command (command.txt), the progress lines (train.log), the
+# per-episode log (train_log.csv), the curves (curves.png) and the model. The checkpoints stay
+# beside them but are not committed (they hold the replay buffer).
+# hybrid_sac runs N = 15 on one core and N = 5 then N = 10 on the other (about an hour on 2
+# cores: N = 5 about 30 minutes, N = 10 about 20, each with a second training beside it).
+# dore runs a curriculum, one after another (about 15 minutes on one core): its networks are
+# fully convolutional, so N = 10 starts from the N = 5 model (`--init-from`), with epsilon from
+# 0.5 instead of 1 since the starting Q-values already know the board, and N = 15 is the N = 10
+# model as it is (`--steps 0`): every fine-tuning at N = 15 tried (epsilon from 0.5, from 0.2,
+# from 0.05 with a quarter of the learning rate; 100 K steps each) took its validation success
+# to 0 (results/README.md).
 #   scripts/train_models.sh [AGENT] [N ...]   (default hybrid_sac, every N; dore's N = 10 and 15
-#                                             start from the shipped N = 5 and 10 models)
+#                                             start from the N = 5 and 10 models in results/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 agent="${1:-hybrid_sac}"
 [ $# -gt 0 ] && shift
+case "$agent" in
+  hybrid_sac | dore) ;;
+  *) echo "train_models.sh: unknown agent '$agent' (hybrid_sac or dore)" >&2; exit 2 ;;
+esac
+for n in "$@"; do
+  case "$n" in
+    5 | 10 | 15) ;;
+    *) echo "train_models.sh: N must be 5, 10 or 15, not '$n'" >&2; exit 2 ;;
+  esac
+done
 only=" ${*:-5 10 15} "
 seed=1
 dir_of() { echo "results/models/$agent/$(printf 'n%02d' "$1")"; }
@@ -42,7 +54,7 @@ case "$agent" in
     train 10 60000 --init-from "$(dir_of 5)/model.pt" --param eps_start=0.5
     train 15 0 --init-from "$(dir_of 10)/model.pt"
     ;;
-  *)
+  hybrid_sac)
     train 15 100000 &
     pid=$!
     train 5 250000

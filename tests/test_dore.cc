@@ -266,10 +266,23 @@ TEST(DoreTraining, AModelOfOneNStartsARunOfAnother) {
   zero.steps = 0;
   zero.out = dir + "/zero";
   zero.params = {{"conv_channels", 4}};
+  zero.plots = true;  // with no episode there is nothing to draw: no curves.png
   runTraining(zero);
   EXPECT_EQ(readAll(dir + "/zero/model.pt"), readAll(dir + "/a.pt"));
   const std::string log = readAll(dir + "/zero/train_log.csv");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << "the header only: " << log;
+  EXPECT_FALSE(std::ifstream(dir + "/zero/curves.png").good());
+  // The zero-step run's checkpoint continues it like any other: fine-tuning later is a resume.
+  TrainOptions later = zero;
+  later.plots = false;
+  later.resume = true;
+  later.init_from.clear();
+  later.steps = 20;
+  later.params.clear();  // a resume keeps the run's own
+  const TrainSummary resumed = runTraining(later);
+  EXPECT_GE(resumed.steps, 20);
+  const std::string more_log = readAll(dir + "/zero/train_log.csv");
+  EXPECT_EQ(std::count(more_log.begin(), more_log.end(), '\n'), 1 + resumed.episodes);
   zero.out = dir + "/zero_fresh";
   zero.init_from.clear();
   expectUserError([&] { runTraining(zero); }, "0 only with --init-from");
