@@ -79,7 +79,16 @@ add_library(ortamp_sim STATIC
 )
 ortamp_target_defaults(ortamp_sim)
 target_compile_definitions(ortamp_sim PRIVATE ORTAMP_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
-target_link_libraries(ortamp_sim PUBLIC mujoco::mujoco nlohmann_json::nlohmann_json Eigen3::Eigen
+# OpenBLAS first on every link line: Ceres pulls in ATLAS's libf77blas, which otherwise comes
+# before LibTorch's libblas.so.3 and so answers LibTorch's sgemm_; ATLAS made a training run about
+# 1.7x slower (36.5 s against 21.0 s for 6000 hybrid_sac steps at N = 5). Nothing in sim/ calls
+# BLAS (Ceres solves the IK with DENSE_QR on Eigen); the order only decides whose sgemm_ wins.
+find_library(ORTAMP_OPENBLAS NAMES libopenblas.so.0 openblas
+  PATHS /usr/lib/x86_64-linux-gnu/openblas-pthread)
+if(NOT ORTAMP_OPENBLAS)
+  message(FATAL_ERROR "OpenBLAS not found: run scripts/setup.sh (package libopenblas0-pthread)")
+endif()
+target_link_libraries(ortamp_sim PUBLIC ${ORTAMP_OPENBLAS} mujoco::mujoco nlohmann_json::nlohmann_json Eigen3::Eigen
   ${OpenCV_LIBS} ${OSMESA_LIBRARY} Ceres::ceres
   ${OMPL_LIBRARIES} ${urdfdom_LIBRARIES})
 target_include_directories(ortamp_sim SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})

@@ -3,6 +3,8 @@
 // training loop's repeatability and resume.
 #include <gtest/gtest.h>
 
+#include <dlfcn.h>
+
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -27,6 +29,18 @@ using testing_support::makeLearned;
 using testing_support::readAll;
 
 // ---- distributions ----
+
+// The link order of CMakeLists.txt: LibTorch's matrix products go to OpenBLAS, not to the ATLAS
+// library Ceres brings in (which made training about 1.7 times slower).
+TEST(Blas, LibTorchsMatrixProductIsOpenBlas) {
+  void* sgemm = dlsym(RTLD_DEFAULT, "sgemm_");
+  ASSERT_NE(sgemm, nullptr) << "no sgemm_ in the process";
+  Dl_info where{};
+  ASSERT_NE(dladdr(sgemm, &where), 0);
+  ASSERT_NE(where.dli_fname, nullptr);
+  EXPECT_NE(std::string(where.dli_fname).find("openblas"), std::string::npos)
+      << "sgemm_ comes from " << where.dli_fname;
+}
 
 TEST(Distributions, NormalLogDensityMatchesHandValues) {
   // log N(0.5; 0, 1) = -0.125 - log sqrt(2 pi)

@@ -1,5 +1,8 @@
 #include "agents/learning/torch_support.h"
 
+// OpenBLAS's own thread setting (libopenblas0-pthread ships no header).
+extern "C" void openblas_set_num_threads(int num_threads);
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +16,9 @@ namespace ortamp::learning {
 
 void useOneTorchThread() {
   at::set_num_threads(1);
+  // LibTorch sizes its own pool but not OpenBLAS's (the pthread build would take every core for
+  // a large product). This call also keeps OpenBLAS on the link line (CMakeLists.txt says why).
+  openblas_set_num_threads(1);
   // The inter-op pool can be sized only once per process, before it is first used.
   static const bool once = [] {
     try {
