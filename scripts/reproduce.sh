@@ -71,7 +71,7 @@ mv results/play/one_blocker_steps.jsonl.tmp results/play/one_blocker_steps.jsonl
 if [ "$retrain" = 1 ]; then
   echo "== training the hybrid_sac models (about 30 minutes on 2 cores)" >&2
   scripts/train_models.sh hybrid_sac
-  echo "== training the dore models (about 25 minutes on 2 cores)" >&2
+  echo "== training the dore models (about 10 minutes on one core)" >&2
   scripts/train_models.sh dore
 fi
 echo "== bench: Table 1 and Table 2 (a few minutes on 2 cores)" >&2

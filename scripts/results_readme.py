@@ -169,7 +169,9 @@ def first_reaching(agent, n, percent):
             if seconds is None:
                 return f"step {step // 1000} K"
             minutes = seconds * step / int(rows[-1]["step"]) / 60
-            return f"step {step // 1000} K, about {minutes:.0f} minutes in at the run's mean rate"
+            verdict = "within" if minutes <= 15 else "past"
+            return (f"step {step // 1000} K, about {minutes:.0f} minutes in at the run's mean rate "
+                    f"({verdict} the 15-minute target)")
     return "never"
 
 
@@ -416,17 +418,24 @@ episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:
 
 The step counts are the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps), except
 N = 5 and N = 10, whose training success was still rising at the paper's counts (the models
-shipped before, commit 7894300: N = 5 at 61 % in the last tenth of its 40 K steps; N = 10 by
+shipped at commit 7894300: N = 5 at 61 % in the last tenth of its 40 K steps; N = 10 by
 tenths of its 60 K steps 0, 0.3, 1.8, 1.5, 2.8, 5.4, 4.8, 4.6, 4.3, 6.7 %). The same commands
 with more steps, on the validation set (`build/ortamp bench --agents hybrid_sac --instances
-results/eval_mode/validation --models DIR …`): N = 5 60 % at 40 K, 78 % at 100 K, 88 % at 250 K;
-N = 10 8 % at 60 K, 20 % at 150 K, where its training success levels off at about 10 % from
-100 K. The shipped N = 5 run is the 100 K one continued with `--resume --steps 250000` (a resumed
-run repeats an uninterrupted one bit for bit, tested; `train.log` holds both parts, and a second
-training ran beside it). Its training success over the last 100 episodes first reached 90 % at
+results/eval_mode/validation --models DIR …`), with the build of commit 4f2b87b: N = 5 60 % at
+40 K, 78 % at 100 K, 88 % at 250 K; N = 10 8 % at 60 K, 20 % at 150 K, where its training success
+levels off at about 10 % from 100 K. That build let ATLAS answer LibTorch's matrix products (the
+link order, `CMakeLists.txt`); the shipped models are retrained with OpenBLAS by the same
+commands, about 1.8 times as fast (N = 15: 407 s against 1448 s), with other rounding and so
+other, statistically alike, curves. `scripts/train_models.sh` runs two trainings at a time.
+N = 5's training success over the last 100 episodes first reached 90 % at
 {first_reaching("hybrid_sac", "05", 90)}.
 N = 15 stays at the paper's 100 K: continued to 200 K (`--resume --steps 200000` on a copy of its
-folder) it succeeded in 4 of its 6670 episodes after 100 K. The training success counts sampled
+folder, commit 4f2b87b's build) it succeeded in 4 of its 6670 episodes after 100 K.
+Tried at N = 10 and not kept, each one setting changed from the shipped ones (`build/ortamp
+train --agent hybrid_sac --objects 10 --steps 100000 --seed 1 --out DIR --param …`, commit
+4f2b87b's build; validation N = 10): `updates_per_step=2` 4 % and `hidden_units=256` 10 %, their
+training success 1.6 % and 3.2 % in the last tenth, against 9.3 % for the shipped settings at
+the same steps. The training success counts sampled
 actions (exploration); the bench's uses the
 evaluation rule below.
 Success on the kept sets, the paper's figures as the floor: {targets_line}.
@@ -460,9 +469,13 @@ N = 10 model as it is (`--steps 0`). Every fine-tuning at N = 15 tried (`build/o
 --out DIR` with `--param eps_start=0.5`, with `eps_start=0.2`, and with `eps_start=0.05
 --param lr=0.0001`) ended with 0 % on both validation sets: `results/eval_mode/validation`
 (seed 7) and 50 instances at N = 15 from seed 8 (`build/ortamp instances --objects 15 --count
-50 --seed 8 --queries 1500 --episode-seeds 1 --out DIR`). The N = 10 model as it is scores 2 %
-and 8 % there (vfh_plus: 0 % and 6 %). The N = 15 training drifts toward relocating without end:
-its training success fell from about 3 % in the first tenth to 0-1 %. The
+50 --seed 8 --queries 1500 --episode-seeds 1 --out DIR`); those runs used commit 4f2b87b's
+build (ATLAS, see above). The shipped N = 10 model as it is scores 4 % and 8 % there (vfh_plus:
+0 % and 6 %). The N = 15 training drifts toward relocating without end: its training success
+fell from about 3 % in the first tenth to 0-1 %. At N = 10 the curriculum neither clearly helps
+nor harms: on the seed-7 set and a second one (`build/ortamp instances --objects 10 --count 50
+--seed 8 --queries 1 --out DIR`) the shipped N = 10 model scores 30 % and 26 %, the N = 5 model
+as it is 40 % and 24 %, vfh_plus 36 % and 24 % (56 and 64 of 100 against vfh_plus's 60). The
 placement cells keep 0.03 m to every other object (`placement_gap_m`), room for the open fingers
 beside a neighbour: with 0.01 m most failed placements were the gripper's retreat hitting one.
 

@@ -6,14 +6,14 @@
 # Each folder keeps the exact command (command.txt), the progress lines (train.log), the
 # per-episode log (train_log.csv), the curves (curves.png) and the model. The checkpoints stay
 # beside them but are not committed (they hold the replay buffer).
-# hybrid_sac runs N = 15 on one core and N = 5 then N = 10 on the other (about an hour on 2
-# cores: N = 5 about 30 minutes, N = 10 about 20, each with a second training beside it).
-# dore runs a curriculum, one after another (about 15 minutes on one core): its networks are
-# fully convolutional, so N = 10 starts from the N = 5 model (`--init-from`), with epsilon from
-# 0.5 instead of 1 since the starting Q-values already know the board, and N = 15 is the N = 10
-# model as it is (`--steps 0`): every fine-tuning at N = 15 tried (epsilon from 0.5, from 0.2,
-# from 0.05 with a quarter of the learning rate; 100 K steps each) took its validation success
-# to 0 (results/README.md).
+# hybrid_sac runs N = 15 on one core and N = 5 then N = 10 on the other (about 30 minutes on 2
+# cores: N = 5 about 18 minutes, N = 10 about 10, N = 15 about 7, each with a second training
+# beside it). dore runs a curriculum, one after another (about 10 minutes on one core): its
+# networks are fully convolutional, so N = 10 starts from the N = 5 model (`--init-from`), with
+# epsilon from 0.5 instead of 1 since the starting Q-values already know the board, and N = 15 is
+# the N = 10 model as it is (`--steps 0`): every fine-tuning at N = 15 tried (epsilon from 0.5,
+# from 0.2, from 0.05 with a quarter of the learning rate; 100 K steps each) took its validation
+# success to 0 (results/README.md).
 #   scripts/train_models.sh [AGENT] [N ...]   (default hybrid_sac, every N; dore's N = 10 and 15
 #                                             start from the N = 5 and 10 models in results/)
 set -euo pipefail
