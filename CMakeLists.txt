@@ -88,7 +88,8 @@ find_library(ORTAMP_OPENBLAS NAMES libopenblas.so.0 openblas
 if(NOT ORTAMP_OPENBLAS)
   message(FATAL_ERROR "OpenBLAS not found: run scripts/setup.sh (package libopenblas0-pthread)")
 endif()
-target_link_libraries(ortamp_sim PUBLIC ${ORTAMP_OPENBLAS} mujoco::mujoco nlohmann_json::nlohmann_json Eigen3::Eigen
+target_link_libraries(ortamp_sim PUBLIC ${ORTAMP_OPENBLAS}
+  mujoco::mujoco nlohmann_json::nlohmann_json Eigen3::Eigen
   ${OpenCV_LIBS} ${OSMESA_LIBRARY} Ceres::ceres
   ${OMPL_LIBRARIES} ${urdfdom_LIBRARIES})
 target_include_directories(ortamp_sim SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
