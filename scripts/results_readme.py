@@ -425,8 +425,10 @@ results/eval_mode/validation --models DIR …`), with the build of commit 4f2b87
 40 K, 78 % at 100 K, 88 % at 250 K; N = 10 8 % at 60 K, 20 % at 150 K, where its training success
 levels off at about 10 % from 100 K. That build let ATLAS answer LibTorch's matrix products (the
 link order, `CMakeLists.txt`); the shipped models are retrained with OpenBLAS by the same
-commands, about 1.8 times as fast (N = 15: 407 s against 1448 s), with other rounding and so
-other, statistically alike, curves. `scripts/train_models.sh` runs two trainings at a time.
+commands: N = 5 in 1103 s against 2011 s and N = 10 in 625 s against 1233 s, each with a second
+training beside it, as `scripts/train_models.sh` runs them. Other rounding gives other curves
+and models: against commit 4f2b87b's the kept-set success moved by 2 points for hybrid_sac and
+by up to 6 for dore, the spread of one training run.
 N = 5's training success over the last 100 episodes first reached 90 % at
 {first_reaching("hybrid_sac", "05", 90)}.
 N = 15 stays at the paper's 100 K: continued to 200 K (`--resume --steps 200000` on a copy of its
@@ -434,8 +436,8 @@ folder, commit 4f2b87b's build) it succeeded in 4 of its 6670 episodes after 100
 Tried at N = 10 and not kept, each one setting changed from the shipped ones (`build/ortamp
 train --agent hybrid_sac --objects 10 --steps 100000 --seed 1 --out DIR --param …`, commit
 4f2b87b's build; validation N = 10): `updates_per_step=2` 4 % and `hidden_units=256` 10 %, their
-training success 1.6 % and 3.2 % in the last tenth, against 9.3 % for the shipped settings at
-the same steps. The training success counts sampled
+training success 1.6 % and 3.2 % in the last tenth, against 9.3 % in the same tenth of that
+build's run with the shipped settings. The training success counts sampled
 actions (exploration); the bench's uses the
 evaluation rule below.
 Success on the kept sets, the paper's figures as the floor: {targets_line}.

@@ -1,8 +1,5 @@
 #include "agents/learning/torch_support.h"
 
-// OpenBLAS's own thread setting (libopenblas0-pthread ships no header).
-extern "C" void openblas_set_num_threads(int num_threads);
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -11,6 +8,9 @@ extern "C" void openblas_set_num_threads(int num_threads);
 #include "sim/errors.h"
 #include "sim/json_io.h"
 #include "sim/random.h"
+
+// OpenBLAS's own thread setting (libopenblas0-pthread ships no header).
+extern "C" void openblas_set_num_threads(int num_threads);
 
 namespace ortamp::learning {
 
