@@ -39,6 +39,7 @@ class Agent {
   // Settings, by name; setParam throws UserError for an unknown name.
   const std::deque<AgentParam>& params() const { return params_; }
   void setParam(const std::string& name, double value);
+  double param(const std::string& name) const;  // throws UserError for an unknown name
   bool hasParam(const std::string& name) const { return index_.count(name) > 0; }
 
   // Learned agents (agents/learning/learning_agent.h: the hooks the shared training loop drives)

@@ -25,13 +25,23 @@
 // 2 (the default) takes the argmax and tanh(mean) and samples whenever the state is the same as
 // before the last action (the last action failed). results/README.md gives the measured effect.
 //
+// Spot snapping (snap_spot = 1, the default): the spot a_c2 names is moved to the nearest spot
+// that keeps snap_gap_m to every other object (sim/clear_spot.h) before the environment sees it,
+// the continuous counterpart of DORE's mask of occupied cells. Without it most of the N = 10
+// policy's failed steps were placements onto or against another object (results/README.md). The
+// replay keeps the actor's own a_c2: to the critics the snap is part of the environment, a fixed
+// function of (s, a_c), so Q(s, a_c) and the actor's reparameterised gradient stay those of the
+// policy's own actions.
+//
 // The defaults live in agents/hybrid_sac.json, the same for every N as in the paper; `--param`
 // overrides any of them.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -40,7 +50,9 @@
 #include "agents/learning/learning_agent.h"
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
+#include "sim/clear_spot.h"
 #include "sim/errors.h"
+#include "sim/observation_view.h"
 #include "sim/random.h"
 
 namespace ortamp {
@@ -162,6 +174,8 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(log_std_min, "lower bound of the continuous log-std");
     ORTAMP_HSAC_PARAM(log_std_max, "upper bound of the continuous log-std");
     ORTAMP_HSAC_PARAM(eval_mode, "act: 0 sample, 1 argmax, 2 argmax, sample after a failure");
+    ORTAMP_HSAC_PARAM(snap_spot, "1: move the place spot to the nearest one clear of all objects");
+    ORTAMP_HSAC_PARAM(snap_gap_m, "gap a snapped spot keeps to every other object, m");
 #undef ORTAMP_HSAC_PARAM
     learning::refuseUnknownKeys(*this, file, path);
     learning::useOneTorchThread();
@@ -184,7 +198,7 @@ class HybridSac : public LearningAgent {
     // After a failed step the state is the one the failed action was chosen in.
     const bool repeat = mode == 2 && obs.state == last_state_;
     last_state_ = obs.state;
-    return plainAction(obs, mode == 0 || repeat);
+    return snapped(obs, plainAction(obs, mode == 0 || repeat));
   }
 
   Action explore(const Observation& obs) override {
@@ -194,9 +208,9 @@ class HybridSac : public LearningAgent {
       a.object = static_cast<int>(train_rng_() % static_cast<uint64_t>(num_objects_));
       a.base = {unitSymmetric(train_rng_), unitSymmetric(train_rng_)};
       a.place = {unitSymmetric(train_rng_), unitSymmetric(train_rng_)};
-      return a;
+      return snapped(obs, a);
     }
-    return policyAction(obs, true, train_rng_);
+    return snapped(obs, policyAction(obs, true, train_rng_));
   }
 
   // ---- learning ----
@@ -214,8 +228,11 @@ class HybridSac : public LearningAgent {
 
   void remember(const Observation& obs, const Action& a, double reward, const Observation& next,
                 bool terminal) override {
+    // The actor's own spot when explore() snapped this one.
+    const std::array<double, 2> place = snap_ && snap_->to == a.place ? snap_->from : a.place;
+    snap_.reset();
     const float c[kContinuous] = {static_cast<float>(a.base[0]), static_cast<float>(a.base[1]),
-                                  static_cast<float>(a.place[0]), static_cast<float>(a.place[1])};
+                                  static_cast<float>(place[0]), static_cast<float>(place[1])};
     replay_.add(obs.state, a.object, c, static_cast<float>(reward), next.state, terminal);
     ++env_steps_;
   }
@@ -382,6 +399,33 @@ class HybridSac : public LearningAgent {
                                                         torch::optim::AdamOptions(*lr_alpha_));
     alpha_c_opt_ = std::make_unique<torch::optim::Adam>(std::vector<Tensor>{log_alpha_c_},
                                                         torch::optim::AdamOptions(*lr_alpha_));
+  }
+
+  // The action with its spot snapped (snap_spot = 1) to the nearest one that keeps snap_gap_m to
+  // the objects other than the one moved; unchanged for the target, when already clear, or when
+  // no spot is (a full board).
+  Action snapped(const Observation& obs, Action a) {
+    snap_.reset();
+    const double mode = *snap_spot_, gap = *snap_gap_m_;
+    if (mode != 0 && mode != 1) throw UserError("hybrid_sac: snap_spot must be 0 or 1");
+    if (!(gap >= 0 && gap < 1)) throw UserError("hybrid_sac: snap_gap_m must be in [0, 1) m");
+    if (mode == 0 || a.object == 0) return a;
+    std::vector<ObjectXY> others;
+    for (size_t i = 0; i < obs.positions.size(); ++i)
+      if (static_cast<int>(i) != a.object) others.push_back(obs.positions[i]);
+    // At least the place check's clearance, and a tenth of a millimetre more so the way back
+    // through [-1, 1] keeps the spot clear. The open gripper's fingers need a wider gap than the
+    // check's clearance: with the clearance alone (0.01 m) the N = 10 policy learned half as fast.
+    const double keep_out = 2 * obs.object_radius_m + std::max(gap, obs.object_clearance_m) + 1e-4;
+    const std::optional<ObjectXY> spot = nearestClearSpot(
+        others, spotOf(obs, a.place[0], a.place[1]), keep_out,
+        {obs.place_x_min_m, obs.place_x_max_m, obs.place_y_min_m, obs.place_y_max_m});
+    if (!spot) return a;
+    const std::array<double, 2> from = a.place;
+    a.place = {toUnit(spot->x_m, obs.place_x_min_m, obs.place_x_max_m),
+               toUnit(spot->y_m, obs.place_y_min_m, obs.place_y_max_m)};
+    if (a.place != from) snap_ = Snap{from, a.place};
+    return a;
   }
 
   // act's action, from the plain copy of the actor (refreshed after every change of weights):
@@ -560,7 +604,7 @@ class HybridSac : public LearningAgent {
   double *hidden_units_, *hidden_layers_, *gamma_, *tau_, *lr_actor_, *lr_critic_, *lr_alpha_,
       *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *alpha_d_init_,
       *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_, *target_entropy_d_ratio_,
-      *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_;
+      *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_, *snap_spot_, *snap_gap_m_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};
@@ -573,6 +617,10 @@ class HybridSac : public LearningAgent {
   int64_t env_steps_ = 0, updates_ = 0;
   LearnStats last_;
   std::vector<float> last_state_;
+  struct Snap {
+    std::array<double, 2> from, to;  // the actor's spot and the snapped one, in [-1, 1]
+  };
+  std::optional<Snap> snap_;  // explore()'s last snap, until remember() stores the step
   PlainActor plain_;
   bool plain_stale_ = true;
   std::vector<float> h_, tmp_, logits_, mean_, log_std_, probs_;  // act's buffers, reused

@@ -15,6 +15,13 @@ void Agent::setParam(const std::string& name, double value) {
   params_[it->second].value = value;
 }
 
+double Agent::param(const std::string& name) const {
+  const auto it = index_.find(name);
+  if (it == index_.end())
+    throw UserError("agent '" + this->name() + "' has no parameter '" + name + "'");
+  return params_[it->second].value;
+}
+
 double& Agent::declareParam(const std::string& name, double value, const std::string& doc) {
   index_[name] = params_.size();
   params_.push_back({name, value, doc});

@@ -148,6 +148,7 @@ Observation Env::observe() const {
   Observation o;
   o.ids = numbering();
   o.object_radius_m = s.object.radius_m;
+  o.object_clearance_m = s.object.clearance_m;
   o.workspace_x_min_m = s.workspaceXMin();
   o.workspace_x_max_m = s.workspaceXMax();
   o.workspace_y_min_m = s.workspaceYMin();

@@ -46,6 +46,7 @@ struct Observation {
   std::vector<int> ids;             // instance id of each entry
   std::vector<ObjectXY> positions;  // metres, world frame
   double object_radius_m = 0;
+  double object_clearance_m = 0;  // centres of two objects stand >= 2 r + this apart (place check)
   double workspace_x_min_m = 0, workspace_x_max_m = 0, workspace_y_min_m = 0, workspace_y_max_m = 0;
   double base_x_m = 0;
   int actions_taken = 0;

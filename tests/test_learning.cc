@@ -17,6 +17,7 @@
 #include "agents/learning/trainer.h"
 #include "sim/env.h"
 #include "sim/instance.h"
+#include "sim/observation_view.h"
 #include "tests/learned_agent_support.h"
 #include "tests/test_support.h"
 
@@ -166,30 +167,86 @@ TEST_F(HybridSacFiles, ActWithoutAModelOrForAnotherNIsRefused) {
   expectUserError([&] { agent->act(o); }, "the model is for N = 10");
 }
 
+// Both settings of snap_spot: the saved model acts as the agent that saved it, and the model's
+// setting wins over the loading agent's.
 TEST_F(HybridSacFiles, ASavedModelActsExactlyAsTheAgentThatSavedIt) {
-  auto agent = makeLearned("hybrid_sac");
-  agent->initialize(5, 42);
-  agent->save(dir_ + "/model.pt");
-  auto loaded = makeLearned("hybrid_sac");
-  loaded->load(dir_ + "/model.pt");
-  EXPECT_EQ(loaded->numObjects(), 5);
-  for (uint64_t s : {1, 2, 3}) {
-    const Observation o = observe5(s);
-    for (double mode : {0, 1, 2}) {
-      agent->setParam("eval_mode", mode);
-      loaded->setParam("eval_mode", mode);
-      agent->reset(s);
-      loaded->reset(s);
-      const Action a = agent->act(o), b = loaded->act(o);
-      EXPECT_EQ(a.object, b.object);
-      EXPECT_EQ(a.base, b.base);
-      EXPECT_EQ(a.place, b.place);
-      for (double v : {a.base[0], a.base[1], a.place[0], a.place[1]}) {
-        EXPECT_GE(v, -1.0);
-        EXPECT_LE(v, 1.0);
+  for (double snap : {0, 1}) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("snap_spot", snap);
+    agent->initialize(5, 42);
+    agent->save(dir_ + "/model.pt");
+    auto loaded = makeLearned("hybrid_sac");
+    loaded->setParam("snap_spot", 1 - snap);  // the file's setting wins
+    loaded->load(dir_ + "/model.pt");
+    EXPECT_EQ(loaded->numObjects(), 5);
+    EXPECT_EQ(loaded->param("snap_spot"), snap);
+    for (uint64_t s : {1, 2, 3}) {
+      const Observation o = observe5(s);
+      for (double mode : {0, 1, 2}) {
+        agent->setParam("eval_mode", mode);
+        loaded->setParam("eval_mode", mode);
+        agent->reset(s);
+        loaded->reset(s);
+        const Action a = agent->act(o), b = loaded->act(o);
+        EXPECT_EQ(a.object, b.object);
+        EXPECT_EQ(a.base, b.base);
+        EXPECT_EQ(a.place, b.place);
+        for (double v : {a.base[0], a.base[1], a.place[0], a.place[1]}) {
+          EXPECT_GE(v, -1.0);
+          EXPECT_LE(v, 1.0);
+        }
       }
     }
   }
+}
+
+// snap_spot = 1: every spot act sends for an obstacle keeps snap_gap_m to every other object (the
+// environment's place check would pass it); with snap_spot = 0 the same policy's spots do not.
+TEST_F(HybridSacFiles, SnappedSpotsKeepTheirGapToEveryOtherObject) {
+  Env env10(std::make_shared<const World>(scene_, 10));
+  const double gap = 0.03;
+  for (double snap : {1, 0}) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("eval_mode", 0);  // sampled: many objects and spots
+    agent->setParam("snap_spot", snap);
+    agent->setParam("snap_gap_m", gap);
+    agent->initialize(10, 8);
+    int checked = 0, too_close = 0;
+    for (uint64_t seed = 1; seed <= 40; ++seed) {
+      const Observation o = env10.reset(seed);
+      agent->reset(seed);
+      const Action a = agent->act(o);
+      if (a.object == 0) continue;
+      ++checked;
+      const ObjectXY spot = spotOf(o, a.place[0], a.place[1]);
+      for (size_t j = 0; j < o.positions.size(); ++j) {
+        if (static_cast<int>(j) == a.object) continue;
+        const double d = std::hypot(spot.x_m - o.positions[j].x_m, spot.y_m - o.positions[j].y_m);
+        too_close += d < 2 * o.object_radius_m + gap;
+      }
+    }
+    ASSERT_GT(checked, 20);
+    if (snap == 1)
+      EXPECT_EQ(too_close, 0);
+    else
+      EXPECT_GT(too_close, 0) << "the unsnapped policy never hit an object: the check is idle";
+  }
+  auto agent = makeLearned("hybrid_sac");
+  agent->setParam("snap_spot", 1);
+  agent->setParam("snap_gap_m", -0.01);
+  agent->initialize(10, 8);
+  const Observation o = env10.reset(1);
+  agent->setParam("eval_mode", 0);
+  bool refused = false;
+  for (uint64_t seed = 1; seed <= 20 && !refused; ++seed) {
+    agent->reset(seed);
+    try {
+      agent->act(o);
+    } catch (const UserError& e) {
+      refused = std::string(e.what()).find("snap_gap_m") != std::string::npos;
+    }
+  }
+  EXPECT_TRUE(refused) << "a negative snap_gap_m was not refused";
 }
 
 TEST_F(HybridSacFiles, ArgmaxModeResamplesOnlyAfterAnUnchangedState) {
@@ -301,6 +358,28 @@ TEST_F(Training, TwoRunsWithTheSameSeedGiveIdenticalLogsAndAResumedRunContinuesE
   ma->reset(1);
   mc->reset(1);
   EXPECT_EQ(ma->act(o).place, mc->act(o).place);
+}
+
+// The same with spot snapping switched from its default: a resumed run still continues bit for
+// bit, and the setting is not idle (the two runs differ).
+TEST_F(Training, TheOtherSnapSettingAlsoResumesExactly) {
+  auto defaults = makeLearned("hybrid_sac");
+  const auto flipped = [&](const std::string& out, int64_t steps) {
+    TrainOptions t = small(out, steps);
+    t.params["snap_spot"] = 1 - defaults->param("snap_spot");
+    return t;
+  };
+  runTraining(flipped(dir_ + "/full", 160));
+  runTraining(flipped(dir_ + "/half", 80));
+  TrainOptions more = flipped(dir_ + "/half", 160);
+  more.resume = true;
+  runTraining(more);
+  EXPECT_EQ(readAll(dir_ + "/half/train_log.csv"), readAll(dir_ + "/full/train_log.csv"));
+  EXPECT_TRUE(readAll(dir_ + "/half/model.pt") == readAll(dir_ + "/full/model.pt"))
+      << "the resumed run's model differs from the uninterrupted run's";
+  runTraining(small(dir_ + "/default", 160));
+  EXPECT_NE(readAll(dir_ + "/default/train_log.csv"), readAll(dir_ + "/full/train_log.csv"))
+      << "snap_spot changed nothing in training";
 }
 
 TEST_F(Training, BadInputIsRefusedAndNothingIsOverwritten) {

@@ -3,7 +3,8 @@
 //   one collision pass over the full scene (robot, shelf, 15 objects): <= 20 us;
 //   a full step of four sub-actions with real checks: median <= 5 ms, p99 <= 50 ms;
 //   one IK solve with a warm start: median <= 100 us; at least 200 steps per second on one core;
-//   hybrid_sac's act at N = 15: <= 50 us on one core (no autograd graph).
+//   hybrid_sac's act at N = 15: <= 50 us on one core (no autograd graph), its spot snapping
+//   (BM_NearestClearSpot) included.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "agents/learning/learning_agent.h"
+#include "sim/clear_spot.h"
 #include "sim/env.h"
 #include "sim/ik.h"
 #include "sim/instance.h"
@@ -215,6 +217,28 @@ BENCHMARK(BM_HybridSacAct)
     ->Args({15, 0})
     ->Args({5, 1})
     ->Unit(benchmark::kMicrosecond);
+
+// hybrid_sac's spot snapping (snap_spot = 1) at N = 15: the nearest spot clear of the 14 objects
+// not moved, wanted at another object's centre (never clear, so every candidate is tried).
+// Each iteration moves a different object onto the next one's centre.
+void BM_NearestClearSpot(benchmark::State& state) {
+  ortamp::Env env(std::make_shared<const ortamp::World>(scene(), 15));
+  const ortamp::Observation obs = env.reset(3);
+  const double keep_out = 2 * obs.object_radius_m + obs.object_clearance_m;
+  const ortamp::SpotBox box{obs.place_x_min_m, obs.place_x_max_m, obs.place_y_min_m,
+                            obs.place_y_max_m};
+  const size_t n = obs.positions.size();
+  size_t moved = 0;
+  for (auto _ : state) {
+    std::vector<ortamp::ObjectXY> others;
+    for (size_t i = 0; i < n; ++i)
+      if (i != moved) others.push_back(obs.positions[i]);
+    benchmark::DoNotOptimize(
+        ortamp::nearestClearSpot(others, obs.positions[(moved + 1) % n], keep_out, box));
+    moved = (moved + 1) % n;
+  }
+}
+BENCHMARK(BM_NearestClearSpot)->Unit(benchmark::kMicrosecond);
 
 // One hybrid_sac update (critics, actor, both temperatures, Polyak) with the shipped settings:
 // what a training step costs beside the environment's step.

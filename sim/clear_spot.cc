@@ -1,0 +1,106 @@
+#include "sim/clear_spot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sim/errors.h"
+
+namespace ortamp {
+namespace {
+
+// Candidates on a circle sit this far outside it, so rounding never puts them back inside.
+constexpr double kOutward = 1e-9;
+
+double squaredDistance(const ObjectXY& a, const ObjectXY& b) {
+  const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m;
+  return dx * dx + dy * dy;
+}
+
+}  // namespace
+
+std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
+                                         const ObjectXY& wanted, double min_distance_m,
+                                         const SpotBox& box) {
+  if (!std::isfinite(min_distance_m) || min_distance_m < 0)
+    throw UserError("nearestClearSpot: min_distance_m must be finite and non-negative, got " +
+                    std::to_string(min_distance_m));
+  if (!(box.x_min_m <= box.x_max_m && box.y_min_m <= box.y_max_m))
+    throw UserError("nearestClearSpot: the spot box is empty");
+  const double d2_min = min_distance_m * min_distance_m;
+  const double radius = min_distance_m + kOutward;
+  const auto inBox = [&](const ObjectXY& p) {
+    return p.x_m >= box.x_min_m && p.x_m <= box.x_max_m && p.y_m >= box.y_min_m &&
+           p.y_m <= box.y_max_m;
+  };
+  const auto clear = [&](const ObjectXY& p) {
+    for (const ObjectXY& o : others)
+      if (squaredDistance(p, o) < d2_min) return false;
+    return true;
+  };
+
+  const ObjectXY start{std::clamp(wanted.x_m, box.x_min_m, box.x_max_m),
+                       std::clamp(wanted.y_m, box.y_min_m, box.y_max_m)};
+  if (start == wanted && clear(wanted)) return wanted;
+
+  std::optional<ObjectXY> best;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  const auto consider = [&](const ObjectXY& p) {
+    if (!inBox(p)) return;
+    const double d2 = squaredDistance(p, wanted);
+    if (d2 < best_d2 && clear(p)) {
+      best_d2 = d2;
+      best = p;
+    }
+  };
+
+  // The box alone: the clamped point, the projections onto the edges, the corners.
+  consider(start);
+  consider({box.x_min_m, start.y_m});
+  consider({box.x_max_m, start.y_m});
+  consider({start.x_m, box.y_min_m});
+  consider({start.x_m, box.y_max_m});
+  for (double x : {box.x_min_m, box.x_max_m})
+    for (double y : {box.y_min_m, box.y_max_m}) consider({x, y});
+
+  const double xs[2] = {box.x_min_m, box.x_max_m}, ys[2] = {box.y_min_m, box.y_max_m};
+  for (size_t i = 0; i < others.size(); ++i) {
+    const ObjectXY& c = others[i];
+    // The radial projection of `wanted` onto the circle (any direction when it is the centre).
+    const double dx = wanted.x_m - c.x_m, dy = wanted.y_m - c.y_m, len = std::hypot(dx, dy);
+    if (len > 0) {
+      consider({c.x_m + radius * dx / len, c.y_m + radius * dy / len});
+    } else {
+      for (const auto& [ux, uy] : {std::pair{1.0, 0.0}, {-1.0, 0.0}, {0.0, 1.0}, {0.0, -1.0}})
+        consider({c.x_m + radius * ux, c.y_m + radius * uy});
+    }
+    // Where the circle crosses the edges.
+    for (double x : xs) {
+      const double h2 = radius * radius - (x - c.x_m) * (x - c.x_m);
+      if (h2 < 0) continue;
+      const double h = std::sqrt(h2);
+      consider({x, c.y_m + h});
+      consider({x, c.y_m - h});
+    }
+    for (double y : ys) {
+      const double h2 = radius * radius - (y - c.y_m) * (y - c.y_m);
+      if (h2 < 0) continue;
+      const double h = std::sqrt(h2);
+      consider({c.x_m + h, y});
+      consider({c.x_m - h, y});
+    }
+    // Where it crosses another circle.
+    for (size_t j = i + 1; j < others.size(); ++j) {
+      const ObjectXY& e = others[j];
+      const double ex = e.x_m - c.x_m, ey = e.y_m - c.y_m, d = std::hypot(ex, ey);
+      if (d == 0 || d > 2 * radius) continue;
+      const double h = std::sqrt(std::max(0.0, radius * radius - 0.25 * d * d));
+      const ObjectXY mid{c.x_m + 0.5 * ex, c.y_m + 0.5 * ey};
+      consider({mid.x_m - h * ey / d, mid.y_m + h * ex / d});
+      consider({mid.x_m + h * ey / d, mid.y_m - h * ex / d});
+    }
+  }
+  return best;
+}
+
+}  // namespace ortamp

@@ -1,0 +1,30 @@
+// The spot nearest to a wanted one where an object stands clear of all others: the geometry of the
+// place check (sim/feasibility.cc: centres at least 2 r + clearance apart) solved for the nearest
+// point, for agents that want their chosen spot moved onto free board rather than failed.
+//
+// Pure geometry on metric positions; no MuJoCo, no state. Safe from any thread.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "sim/instance.h"
+
+namespace ortamp {
+
+// An axis-aligned box of allowed spots (centres), metres, world frame.
+struct SpotBox {
+  double x_min_m = 0, x_max_m = 0, y_min_m = 0, y_max_m = 0;
+};
+
+// The point of `box` nearest to `wanted` (Euclidean) whose distance to every centre in `others` is
+// at least `min_distance_m`; `wanted` itself when it already is; nullopt when no point of the box
+// is (a full board). Exact: the nearest free point is `wanted`, a projection onto one circle of
+// radius min_distance_m or one edge, or a vertex where two of those meet, and every such candidate
+// is tried (O(n^3) for n others; about 5 us for 14).
+// Throws UserError when min_distance_m is negative or not finite, or the box is empty.
+std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
+                                         const ObjectXY& wanted, double min_distance_m,
+                                         const SpotBox& box);
+
+}  // namespace ortamp
