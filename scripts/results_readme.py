@@ -424,16 +424,46 @@ with more steps, on the validation set (`build/ortamp bench --agents hybrid_sac 
 results/eval_mode/validation --models DIR …`), with the build of commit 4f2b87b: N = 5 60 % at
 40 K, 78 % at 100 K, 88 % at 250 K; N = 10 8 % at 60 K, 20 % at 150 K, where its training success
 levels off at about 10 % from 100 K. That build let ATLAS answer LibTorch's matrix products (the
-link order, `CMakeLists.txt`); the shipped models are retrained with OpenBLAS by the same
-commands: N = 5 in 1103 s against 2011 s and N = 10 in 625 s against 1233 s, each with a second
-training beside it, as `scripts/train_models.sh` runs them. Other rounding gives other curves
-and models: against commit 4f2b87b's the kept-set success moved by 2 points for hybrid_sac and
-by up to 6 for dore, the spread of one training run.
+link order, `CMakeLists.txt`); with OpenBLAS the same commands took N = 5 1103 s against 2011 s
+and N = 10 625 s against 1233 s, each with a second training beside it, as
+`scripts/train_models.sh` runs them. Other rounding gives other curves and models: against
+commit 4f2b87b's the kept-set success moved by 2 points for hybrid_sac and by up to 6 for dore,
+the spread of one training run. The shipped models are those of the same commands with spot
+snapping (below), which take longer per step because more steps are relocations that run every
+check: N = 5 1219 s, N = 10 766 s, N = 15 501 s (N = 5 beside N = 10, then N = 15).
 N = 5's training success over the last 100 episodes first reached 90 % at
 {first_reaching("hybrid_sac", "05", 90)}.
 N = 15 stays at the paper's 100 K: continued to 200 K (`--resume --steps 200000` on a copy of its
-folder, commit 4f2b87b's build) it succeeded in 4 of its 6670 episodes after 100 K.
-Tried at N = 10 and not kept, each one setting changed from the shipped ones (`build/ortamp
+folder, commit 4f2b87b's build, before spot snapping) it succeeded in 4 of its 6670 episodes
+after 100 K.
+
+**Spot snapping** (`snap_spot` = 1, `snap_gap_m` = 0.03 m, `sim/clear_spot.h`). Of the 476 steps
+the previous N = 10 model (no snapping) took on the validation set, 163 were placements onto
+another object (the place check's "spot overlaps object k"): at N = 10 the board has little
+free room, and the Gaussian head's spot rarely lands in it. The agent now moves the spot its actor
+names to the nearest one that keeps `snap_gap_m` to every other object before the environment
+sees it, the continuous counterpart of DORE's mask of occupied cells; the replay keeps the actor's
+own spot, so to the critics the snap is part of the environment. Probes at N = 10, 100 K steps
+(`build/ortamp train --agent hybrid_sac --objects 10 --steps 100000 --seed 1 --out DIR --param
+snap_spot=1 --param snap_gap_m=G`, commit 748be26's build), scored on the validation set:
+
+| snapping | validation N = 10 | training success, last tenth |
+|---|---|---|
+| none (the previous shipped model, 150 K steps) | 8 % | 7.8 % |
+| G = 0.01 m, the place check's clearance alone | 26 % | 20.9 % |
+| G = 0.03 m (shipped) | 38 % | 29.8 % |
+
+With 0.01 m the spots passed the place check but the open fingers then hit the neighbour on the
+way in: 111 of that model's 155 failed placements on validation were approach-line collisions
+with an object, against 56 of 86 with 0.03 m (DORE's `placement_gap_m` came to the same 0.03 m
+for the same reason). Also tried and not kept, with snapping at 0.03 m: per-object heads (the
+logits of π_d and each critic's N outputs from one small head applied to every object with
+shared weights, reading h beside the object's position and its offset from the target): 5 %
+training success over the last 100 episodes at 44 K steps against 28 % without them, at about a
+third of the steps per second; the code was not kept.
+
+Tried at N = 10 before spot snapping and not kept, each one setting changed from the then
+shipped ones (`build/ortamp
 train --agent hybrid_sac --objects 10 --steps 100000 --seed 1 --out DIR --param …`, commit
 4f2b87b's build; validation N = 10): `updates_per_step=2` 4 % and `hidden_units=256` 10 %, their
 training success 1.6 % and 3.2 % in the last tenth, against 9.3 % in the same tenth of that
