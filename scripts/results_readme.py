@@ -98,6 +98,8 @@ micro_rows = "\n".join([
     f"| hybrid_sac act, N = 15, argmax / sample | {figure('BM_HybridSacAct/15/1')} / "
     f"{figure('BM_HybridSacAct/15/0')} | ≤ 50 µs |",
     f"| hybrid_sac act, N = 5, argmax | {figure('BM_HybridSacAct/5/1')} | |",
+    f"| hybrid_sac spot snapping, N = 15 (added to act for a relocation) | "
+    f"{figure('BM_NearestClearSpot')} | (within act's 50 µs) |",
     f"| hybrid_sac update (critics, actor, temperatures), N = 5 / 15 | "
     f"{figure('BM_HybridSacUpdate/5')} / {figure('BM_HybridSacUpdate/15')} | |",
     f"| dore act, N = 15, 0.08 m / 0.04 m cells | {figure('BM_DoreAct/15/80/16')} / "
@@ -435,7 +437,10 @@ N = 5's training success over the last 100 episodes first reached 90 % at
 {first_reaching("hybrid_sac", "05", 90)}.
 N = 15 stays at the paper's 100 K: continued to 200 K (`--resume --steps 200000` on a copy of its
 folder, commit 4f2b87b's build, before spot snapping) it succeeded in 4 of its 6670 episodes
-after 100 K.
+after 100 K. With snapping, continued on copies of the shipped folders (`--resume`, which
+repeats an uninterrupted run bit for bit), neither gained on validation: N = 10 to 300 K steps
+44 % against the shipped 150 K model's 42 % (its training success per 20 K steps levels off at
+37-40 % from 140 K), N = 15 to 200 K steps 0 % against 2 % (1 % over its last 100 episodes).
 
 **Spot snapping** (`snap_spot` = 1, `snap_gap_m` = 0.03 m, `sim/clear_spot.h`). Of the 476 steps
 the previous N = 10 model (no snapping) took on the validation set, 163 were placements onto
