@@ -415,7 +415,8 @@ class HybridSac : public LearningAgent {
       if (static_cast<int>(i) != a.object) others.push_back(obs.positions[i]);
     // At least the place check's clearance, and a tenth of a millimetre more so the way back
     // through [-1, 1] keeps the spot clear. The open gripper's fingers need a wider gap than the
-    // check's clearance: with the clearance alone (0.01 m) the N = 10 policy learned half as fast.
+    // check's clearance: with the clearance alone (0.01 m) an N = 10 probe scored 26 % on the
+    // validation set against 38 % with 0.03 m (results/README.md).
     const double keep_out = 2 * obs.object_radius_m + std::max(gap, obs.object_clearance_m) + 1e-4;
     const std::optional<ObjectXY> spot = nearestClearSpot(
         others, spotOf(obs, a.place[0], a.place[1]), keep_out,
