@@ -9,7 +9,8 @@
 #   results/scene/       the exported MJCF of an instance (the scene the checks run on)
 #   results/bench_micro.json  the micro benchmarks (Google Benchmark JSON)
 #   results/models/      the shipped hybrid_sac and dore models (benched as they are; --train
-#                        retrains them first with scripts/train_models.sh, about an hour on 2 cores)
+#                        retrains them first with scripts/train_models.sh, about half an hour
+#                        on 2 cores)
 #   results/eval_mode/   how hybrid_sac acts at evaluation time, three ways, measured
 #   results/python/      the Python module's speed figures and a Python agent benched beside random
 # Usage: scripts/reproduce.sh [--train]
@@ -69,7 +70,7 @@ $ortamp play --instance tests/data/one_blocker_instance.json --actions tests/dat
 mv results/play/one_blocker_steps.jsonl.tmp results/play/one_blocker_steps.jsonl
 
 if [ "$retrain" = 1 ]; then
-  echo "== training the hybrid_sac models (about 30 minutes on 2 cores)" >&2
+  echo "== training the hybrid_sac models (about 21 minutes on 2 cores)" >&2
   scripts/train_models.sh hybrid_sac
   echo "== training the dore models (about 10 minutes on one core)" >&2
   scripts/train_models.sh dore

@@ -431,8 +431,8 @@ and N = 10 625 s against 1233 s, each with a second training beside it, as
 `scripts/train_models.sh` runs them. Other rounding gives other curves and models: against
 commit 4f2b87b's the kept-set success moved by 2 points for hybrid_sac and by up to 6 for dore,
 the spread of one training run. The shipped models are those of the same commands with spot
-snapping (below), which take longer per step because more steps are relocations that run every
-check: N = 5 1219 s, N = 10 766 s, N = 15 501 s (N = 5 beside N = 10, then N = 15).
+snapping (below), which took N = 5 1219 s, N = 10 766 s and N = 15 501 s (N = 5 beside N = 10,
+then N = 15).
 N = 5's training success over the last 100 episodes first reached 90 % at
 {first_reaching("hybrid_sac", "05", 90)}.
 N = 15 stays at the paper's 100 K: continued to 200 K (`--resume --steps 200000` on a copy of its
@@ -443,7 +443,8 @@ repeats an uninterrupted run bit for bit), neither gained on validation: N = 10 
 37-40 % from 140 K), N = 15 to 200 K steps 0 % against 2 % (1 % over its last 100 episodes).
 
 **Spot snapping** (`snap_spot` = 1, `snap_gap_m` = 0.03 m, `sim/clear_spot.h`). Of the 476 steps
-the previous N = 10 model (no snapping) took on the validation set, 163 were placements onto
+the previous N = 10 model (no snapping) took on the validation set (`eval_mode/val_mode2/` at
+commit e7605e1), 163 were placements onto
 another object (the place check's "spot overlaps object k"): at N = 10 the board has little
 free room, and the Gaussian head's spot rarely lands in it. The agent now moves the spot its actor
 names to the nearest one that keeps `snap_gap_m` to every other object before the environment

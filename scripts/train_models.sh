@@ -6,8 +6,9 @@
 # Each folder keeps the exact command (command.txt), the progress lines (train.log), the
 # per-episode log (train_log.csv), the curves (curves.png) and the model. The checkpoints stay
 # beside them but are not committed (they hold the replay buffer).
-# hybrid_sac runs N = 5 on one core and N = 10 then N = 15 on the other (about 30 minutes on 2
-# cores, each training with a second one beside it; the times are in results/README.md). dore runs a curriculum, one after another (about 10 minutes on one core): its
+# hybrid_sac runs N = 5 on one core and N = 10 then N = 15 on the other (about 21 minutes on 2
+# cores, each training with a second one beside it; the times are in results/README.md).
+# dore runs a curriculum, one after another (about 10 minutes on one core): its
 # networks are fully convolutional, so N = 10 starts from the N = 5 model (`--init-from`), with
 # epsilon from 0.5 instead of 1 since the starting Q-values already know the board, and N = 15 is
 # the N = 10 model as it is (`--steps 0`): every fine-tuning at N = 15 tried (epsilon from 0.5,

@@ -21,7 +21,7 @@ struct SpotBox {
 // at least `min_distance_m`; `wanted` itself when it already is; nullopt when no point of the box
 // is (a full board). Exact: the nearest free point is `wanted`, a projection onto one circle of
 // radius min_distance_m or one edge, or a vertex where two of those meet, and every such candidate
-// is tried (O(n^3) for n others; about 5 us for 14).
+// is tried (O(n^3) for n others; 1.9 us for 14 in bench_micro's BM_NearestClearSpot).
 // Throws UserError when min_distance_m is negative or not finite, or the box is empty.
 std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
                                          const ObjectXY& wanted, double min_distance_m,

@@ -98,7 +98,16 @@ TEST_P(AgentConformance, NameMatchesTheRegistryAndLearnedApiIsHonest) {
     EXPECT_EQ(play(env, *agent, set_->instances[0], 5), play(env, *trained, set_->instances[0], 5));
   }
   EXPECT_THROW(agent->setParam("no_such_parameter", 1), UserError);
-  for (const AgentParam& p : agent->params()) EXPECT_FALSE(p.doc.empty()) << p.name;
+  EXPECT_THROW(agent->param("no_such_parameter"), UserError);
+  for (const AgentParam& p : agent->params()) {
+    EXPECT_FALSE(p.doc.empty()) << p.name;
+    EXPECT_EQ(agent->param(p.name), p.value) << p.name;  // the getter reads the table
+  }
+  if (!agent->params().empty()) {
+    const std::string first = agent->params().front().name;
+    agent->setParam(first, 0.25);
+    EXPECT_EQ(agent->param(first), 0.25) << first;
+  }
 }
 
 TEST_P(AgentConformance, ActionsInRangeAndDeterministicUnderASeed) {

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "agents/hybrid_sac_losses.h"
 #include "agents/learning/learning_agent.h"
@@ -231,22 +232,52 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepTheirGapToEveryOtherObject) {
     else
       EXPECT_GT(too_close, 0) << "the unsnapped policy never hit an object: the check is idle";
   }
-  auto agent = makeLearned("hybrid_sac");
-  agent->setParam("snap_spot", 1);
-  agent->setParam("snap_gap_m", -0.01);
-  agent->initialize(10, 8);
+  // Bad settings are refused at the first act, whichever object the policy picks.
   const Observation o = env10.reset(1);
-  agent->setParam("eval_mode", 0);
-  bool refused = false;
-  for (uint64_t seed = 1; seed <= 20 && !refused; ++seed) {
-    agent->reset(seed);
-    try {
-      agent->act(o);
-    } catch (const UserError& e) {
-      refused = std::string(e.what()).find("snap_gap_m") != std::string::npos;
-    }
+  for (const auto& [key, value, message] :
+       {std::tuple{"snap_gap_m", -0.01, "snap_gap_m must be in [0, 1) m"},
+        std::tuple{"snap_spot", 2.0, "snap_spot must be 0 or 1"}}) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->initialize(10, 8);
+    agent->setParam(key, value);
+    agent->reset(1);
+    expectUserError([&] { agent->act(o); }, message);
   }
-  EXPECT_TRUE(refused) << "a negative snap_gap_m was not refused";
+}
+
+// The replay keeps the actor's own spot, not the snapped one the environment saw (to the critics
+// the snap is part of the environment). Warm-up actions are uniform draws and snapping draws
+// nothing, so the same agent without snapping, from the same seed, shows the actor's spots.
+TEST_F(HybridSacFiles, TheReplayKeepsTheActorsSpotNotTheSnappedOne) {
+  Env env10(std::make_shared<const World>(scene_, 10));
+  auto raw = makeLearned("hybrid_sac"), snapping = makeLearned("hybrid_sac");
+  raw->setParam("snap_spot", 0);
+  snapping->setParam("snap_spot", 1);
+  raw->initialize(10, 5);
+  snapping->initialize(10, 5);
+  std::vector<Action> actor_actions;
+  int snapped = 0;
+  for (uint64_t seed = 1; seed <= 30; ++seed) {
+    const Observation o = env10.reset(seed);
+    const Action mine = raw->explore(o), sent = snapping->explore(o);
+    ASSERT_EQ(mine.object, sent.object);
+    snapped += sent.place != mine.place;
+    snapping->remember(o, sent, -1.0, o, false);
+    actor_actions.push_back(mine);
+  }
+  ASSERT_GT(snapped, 5) << "too few spots were snapped for the check to mean anything";
+  const std::string path = dir_ + "/snap_checkpoint.pt";
+  snapping->saveCheckpoint(path, "{}");
+  torch::serialize::InputArchive archive;
+  learning::openArchive(archive, path, {"checkpoint", "hybrid_sac", 10});
+  ReplayBuffer replay;
+  learning::readReplay(archive, path, &replay);
+  const std::vector<float>& c = replay.storage().continuous;  // 4 per transition
+  ASSERT_EQ(static_cast<size_t>(replay.size()), actor_actions.size());
+  for (size_t i = 0; i < actor_actions.size(); ++i) {
+    EXPECT_EQ(c[4 * i + 2], static_cast<float>(actor_actions[i].place[0])) << "transition " << i;
+    EXPECT_EQ(c[4 * i + 3], static_cast<float>(actor_actions[i].place[1])) << "transition " << i;
+  }
 }
 
 TEST_F(HybridSacFiles, ArgmaxModeResamplesOnlyAfterAnUnchangedState) {

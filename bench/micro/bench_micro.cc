@@ -3,8 +3,8 @@
 //   one collision pass over the full scene (robot, shelf, 15 objects): <= 20 us;
 //   a full step of four sub-actions with real checks: median <= 5 ms, p99 <= 50 ms;
 //   one IK solve with a warm start: median <= 100 us; at least 200 steps per second on one core;
-//   hybrid_sac's act at N = 15: <= 50 us on one core (no autograd graph), its spot snapping
-//   (BM_NearestClearSpot) included.
+//   hybrid_sac's act at N = 15: <= 50 us on one core (no autograd graph); the spot snapping a
+//   relocation adds to act is timed alone (BM_NearestClearSpot).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
