@@ -18,6 +18,10 @@
 //     placement range, clear of every other object by 2 r + placement_gap_m, and not where the
 //     object already stands. The gap is 0.03 m by default: the open fingers need about 21-24 mm
 //     beside a neighbour, and with 0.01 m most failed placements were the retreat hitting one.
+//     Nor, unless no other cell is free, in the target's way in: in front of the target and less
+//     than corridor_m (0.11 m: the open gripper's half-width, 0.06 m, plus a radius and a margin)
+//     from its line along x. Greedy placements went to the front row, where a cell in the
+//     target's way puts the obstacle straight back (results/README.md has the measured effect).
 //   - Networks: small and fully convolutional (3x3 conv, 3x3 conv, a global summary of mean and
 //     max over the cells fed back to every cell, two 1x1 convs), so the weights do not depend on
 //     the grid size and the same design runs at both resolutions.
@@ -33,13 +37,16 @@
 //   - Base: DORE plans no base motion; the base stays at its nominal pose for every grasp and
 //     placement (a_c1 = the nominal x for both).
 // Evaluation (act): greedy. A failed step leaves the state unchanged, so the failed choice is
-// masked until the state changes (the next best is tried instead of repeating it until M_a).
+// masked (the next best is tried instead of repeating it until M_a). With mask_revisits = 1 (the
+// default) so is every choice made in a state met earlier in the episode: a greedy policy that
+// moves obstacles around in a cycle (every step a success) would otherwise repeat it until M_a.
 // The defaults live in agents/dore.json; `--param` overrides any of them.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <set>
 #include <utility>
@@ -127,6 +134,9 @@ class Dore : public LearningAgent {
 #define ORTAMP_DORE_PARAM(name, doc) name##_ = &declareParam(#name, value(#name), doc)
     ORTAMP_DORE_PARAM(cell_m, "grid cell size (m); a model runs on the grid it learned");
     ORTAMP_DORE_PARAM(placement_gap_m, "free gap a placement cell keeps to the other objects (m)");
+    ORTAMP_DORE_PARAM(corridor_m,
+                      "placement cells stay this far to either side of the target's way in (m; "
+                      "0: anywhere)");
     ORTAMP_DORE_PARAM(conv_channels, "channels of each convolution of both Q-networks");
     ORTAMP_DORE_PARAM(gamma, "discount factor");
     ORTAMP_DORE_PARAM(lr, "Adam learning rate of both Q-networks");
@@ -138,6 +148,9 @@ class Dore : public LearningAgent {
     ORTAMP_DORE_PARAM(eps_start, "epsilon of epsilon-greedy at the first learning step");
     ORTAMP_DORE_PARAM(eps_end, "epsilon after eps_decay_steps");
     ORTAMP_DORE_PARAM(eps_decay_steps, "environment steps over which epsilon falls linearly");
+    ORTAMP_DORE_PARAM(mask_revisits,
+                      "act: 1 masks the choices made in any state met before in the episode, 0 "
+                      "only those made in an unchanged state (failed ones)");
 #undef ORTAMP_DORE_PARAM
     learning::refuseUnknownKeys(*this, file, path);
     learning::useOneTorchThread();
@@ -148,22 +161,23 @@ class Dore : public LearningAgent {
 
   void reset(uint64_t /*seed*/) override {
     last_state_.clear();
-    tried_.clear();
+    chosen_in_.clear();
   }
 
   // ---- acting ----
 
   Action act(const Observation& obs) override {
     const dore::Grid g = gridFor(obs);
-    // After a failed step the state is the one the failed choice was made in: mask that choice.
-    if (obs.state == last_state_) {
-      tried_.push_back(last_choice_);
-    } else {
-      tried_.clear();
-    }
+    const double rule = *mask_revisits_;
+    if (rule != 0 && rule != 1) throw UserError("dore: mask_revisits must be 0 or 1");
+    // After a failed step the state is the one the failed choice was made in; after a cycle of
+    // relocations it is one met earlier (mask_revisits = 1). Either way, mask what was chosen
+    // there.
+    if (rule == 0 && obs.state != last_state_) chosen_in_.clear();
     last_state_ = obs.state;
-    last_choice_ = choose(obs, g, 0.0, act_rng_, tried_);
-    return actionOf(obs, g, last_choice_);
+    std::vector<Choice>& tried = chosen_in_[obs.state];
+    tried.push_back(choose(obs, g, 0.0, act_rng_, tried));
+    return actionOf(obs, g, tried.back());
   }
 
   Action explore(const Observation& obs) override {
@@ -255,7 +269,8 @@ class Dore : public LearningAgent {
     const learning::FileHeader h = learning::openArchive(a, path, {"model", kAgentName, 0});
     std::string params;
     learning::readOrFail(path, [&] { params = learning::readString(a, "params"); });
-    learning::paramsFromJson(*this, params, path);
+    // How to act is an evaluation choice: the agent's default or --param, not the file's.
+    learning::paramsFromJson(*this, params, path, {"mask_revisits"});
     build(h.num_objects);
     num_objects_ = 0;
     learning::loadModule(*q_object_, a, "q_object", path);
@@ -328,7 +343,7 @@ class Dore : public LearningAgent {
           "dore: the model learned on a grid of cell_m = " + nlohmann::json(model_cell_m_).dump() +
           " m, asked to run with cell_m = " + nlohmann::json(*cell_m_).dump() +
           " (train a model for that grid)");
-    return dore::Grid::fromObservation(obs, *cell_m_, *placement_gap_m_);
+    return dore::Grid::fromObservation(obs, *cell_m_, *placement_gap_m_, *corridor_m_);
   }
 
   double epsilon() const {
@@ -502,9 +517,9 @@ class Dore : public LearningAgent {
     last_.alpha_c = epsilon();
   }
 
-  double *cell_m_, *placement_gap_m_, *conv_channels_, *gamma_, *lr_, *batch_size_,
+  double *cell_m_, *placement_gap_m_, *corridor_m_, *conv_channels_, *gamma_, *lr_, *batch_size_,
       *replay_capacity_, *learning_starts_, *updates_per_step_, *target_update_steps_, *eps_start_,
-      *eps_end_, *eps_decay_steps_;
+      *eps_end_, *eps_decay_steps_, *mask_revisits_;
 
   int num_objects_ = 0;
   double model_cell_m_ = 0;
@@ -517,10 +532,10 @@ class Dore : public LearningAgent {
   std::mt19937_64 train_rng_, act_rng_;
   int64_t env_steps_ = 0, updates_ = 0;
   LearnStats last_;
-  // act's memory within an episode: the state of the last act and the choices that failed in it.
+  // act's memory within an episode: the state of the last act, and the choices made in each state
+  // met (with mask_revisits = 0 only in the last one).
   std::vector<float> last_state_;
-  Choice last_choice_;
-  std::vector<Choice> tried_;
+  std::map<std::vector<float>, std::vector<Choice>> chosen_in_;
   std::vector<float> image_, q1_, q2_;  // act's buffers, reused
   std::vector<float> images_, next_images_, place_images_, next_mask_, has_place_;
   std::vector<int64_t> place_cells_;

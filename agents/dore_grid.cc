@@ -7,10 +7,12 @@
 
 namespace ortamp::dore {
 
-Grid Grid::fromObservation(const Observation& o, double cell_m, double placement_gap_m) {
+Grid Grid::fromObservation(const Observation& o, double cell_m, double placement_gap_m,
+                           double corridor_m) {
   if (!(cell_m > 0) || !std::isfinite(cell_m))
     throw UserError("dore: cell_m must be a positive length in metres");
   if (!(placement_gap_m >= 0)) throw UserError("dore: placement_gap_m must be >= 0");
+  if (!(corridor_m >= 0 && corridor_m < 1)) throw UserError("dore: corridor_m must be in [0, 1) m");
   Grid g;
   g.ws_x_min_m = o.workspace_x_min_m;
   g.ws_x_max_m = o.workspace_x_max_m;
@@ -30,6 +32,7 @@ Grid Grid::fromObservation(const Observation& o, double cell_m, double placement
                     " grid (1 to 4096 cells allowed)");
   g.object_radius_m = o.object_radius_m;
   g.placement_gap_m = placement_gap_m;
+  g.corridor_m = corridor_m;
   return g;
 }
 
@@ -112,6 +115,16 @@ std::vector<char> placementMask(const Grid& g, const std::vector<ObjectXY>& obje
       free = static_cast<int>(i) == chosen ? d >= 2 * g.object_radius_m - eps : d >= apart - eps;
     }
     mask[static_cast<size_t>(cell)] = free ? 1 : 0;
+  }
+  if (g.corridor_m > 0) {
+    const ObjectXY& t = objects[0];
+    std::vector<char> outside = mask;
+    for (int cell = 0; cell < g.cells(); ++cell) {
+      const ObjectXY c = g.cellCentre(cell);
+      if (c.x_m < t.x_m && std::abs(c.y_m - t.y_m) < g.corridor_m)
+        outside[static_cast<size_t>(cell)] = 0;
+    }
+    if (std::find(outside.begin(), outside.end(), 1) != outside.end()) return outside;
   }
   return mask;
 }

@@ -33,10 +33,13 @@ struct Grid {
   int rows = 0, cols = 0;  // ceil(range / cell) along x and y
   double object_radius_m = 0;
   double placement_gap_m = 0;  // free gap a placement keeps to every other object
+  double corridor_m = 0;  // half-width of the target's way in kept free of placements (0: none)
 
   int cells() const { return rows * cols; }
-  // Throws UserError for a cell size that is not positive or gives more than 4096 cells.
-  static Grid fromObservation(const Observation& o, double cell_m, double placement_gap_m);
+  // Throws UserError for a cell size that is not positive or gives more than 4096 cells, or a
+  // negative gap or corridor.
+  static Grid fromObservation(const Observation& o, double cell_m, double placement_gap_m,
+                              double corridor_m = 0);
 
   // The cell holding a point (clamped to the grid).
   int cellOf(const ObjectXY& p) const;
@@ -62,7 +65,8 @@ std::vector<char> objectMask(const Grid& g, const std::vector<ObjectXY>& objects
 
 // Where object `chosen` may go: cell centres inside the placement range, clear of every other
 // object by 2 r + placement_gap_m, and not within 2 r of where it stands (a move that moves
-// nothing). May be all zeros.
+// nothing); with corridor_m > 0 also not in the target's way in (in front of the target's centre,
+// less than corridor_m from its line along x), unless that leaves no cell. May be all zeros.
 std::vector<char> placementMask(const Grid& g, const std::vector<ObjectXY>& objects, int chosen);
 
 }  // namespace ortamp::dore

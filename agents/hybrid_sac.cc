@@ -22,13 +22,19 @@
 //
 // Evaluation (act): a failed step leaves the state unchanged, so a deterministic policy would
 // repeat its failure until M_a. eval_mode 0 samples the policy, 1 takes the argmax and tanh(mean),
-// 2 (the default) takes the argmax and tanh(mean) and samples whenever the state is the same as
-// before the last action (the last action failed). results/README.md gives the measured effect.
+// 2 takes the argmax and tanh(mean) and samples whenever the state is the same as before the last
+// action (the last action failed). 3 (the default) takes the argmax and tanh(mean) too, and in a
+// state met earlier in the episode (after a failure, or after a cycle of successful relocations,
+// which mode 2 never notices) the best object not chosen there yet, sampling once every object
+// was. results/README.md gives the measured effect of each.
 //
 // Spot snapping (snap_spot = 1, the default): the spot a_c2 names is moved to the nearest spot
 // that keeps snap_gap_m to every other object (sim/clear_spot.h) before the environment sees it,
 // the continuous counterpart of DORE's mask of occupied cells. Without it most of the N = 10
-// policy's failed steps were placements onto or against another object (results/README.md). The
+// policy's failed steps were placements onto or against another object (results/README.md). With
+// snap_approach_m > 0 the spot also has a clear way in: no other object in front of it (nearer
+// the robot) within snap_approach_m of its line along x, the carried object's path from the shelf
+// front (0.095 m: the open gripper's half-width, 0.06 m, plus a radius), unless no spot is. The
 // replay keeps the actor's own a_c2: to the critics the snap is part of the environment, a fixed
 // function of (s, a_c), so Q(s, a_c) and the actor's reparameterised gradient stay those of the
 // policy's own actions.
@@ -40,6 +46,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -173,9 +180,14 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(target_entropy_c, "continuous target entropy (a scalar)");
     ORTAMP_HSAC_PARAM(log_std_min, "lower bound of the continuous log-std");
     ORTAMP_HSAC_PARAM(log_std_max, "upper bound of the continuous log-std");
-    ORTAMP_HSAC_PARAM(eval_mode, "act: 0 sample, 1 argmax, 2 argmax, sample after a failure");
+    ORTAMP_HSAC_PARAM(eval_mode,
+                      "act: 0 sample, 1 argmax, 2 argmax, sample after a failure, 3 argmax, "
+                      "next best object in a state met before");
     ORTAMP_HSAC_PARAM(snap_spot, "1: move the place spot to the nearest one clear of all objects");
     ORTAMP_HSAC_PARAM(snap_gap_m, "gap a snapped spot keeps to every other object, m");
+    ORTAMP_HSAC_PARAM(snap_approach_m,
+                      "no object in front of a snapped spot within this distance of its line, m "
+                      "(0: any)");
 #undef ORTAMP_HSAC_PARAM
     learning::refuseUnknownKeys(*this, file, path);
     learning::useOneTorchThread();
@@ -187,6 +199,7 @@ class HybridSac : public LearningAgent {
   void reset(uint64_t seed) override {
     act_rng_.seed(splitmix64(seed));
     last_state_.clear();
+    chosen_in_.clear();
   }
 
   // ---- acting ----
@@ -194,7 +207,15 @@ class HybridSac : public LearningAgent {
   Action act(const Observation& obs) override {
     requireModelFor(obs);
     const int mode = static_cast<int>(*eval_mode_);
-    if (mode < 0 || mode > 2) throw UserError("hybrid_sac: eval_mode must be 0, 1 or 2");
+    if (mode < 0 || mode > 3) throw UserError("hybrid_sac: eval_mode must be 0, 1, 2 or 3");
+    if (mode == 3) {
+      // In a state met before (after a failure, or a cycle of successes), the best object not yet
+      // chosen in it; a sample once every object was.
+      std::vector<int>& chosen = chosen_in_[obs.state];
+      Action a = plainAction(obs, static_cast<int>(chosen.size()) >= num_objects_, &chosen);
+      chosen.push_back(a.object);
+      return snapped(obs, a);
+    }
     // After a failed step the state is the one the failed action was chosen in.
     const bool repeat = mode == 2 && obs.state == last_state_;
     last_state_ = obs.state;
@@ -406,9 +427,11 @@ class HybridSac : public LearningAgent {
   // no spot is (a full board).
   Action snapped(const Observation& obs, Action a) {
     snap_.reset();
-    const double mode = *snap_spot_, gap = *snap_gap_m_;
+    const double mode = *snap_spot_, gap = *snap_gap_m_, approach = *snap_approach_m_;
     if (mode != 0 && mode != 1) throw UserError("hybrid_sac: snap_spot must be 0 or 1");
     if (!(gap >= 0 && gap < 1)) throw UserError("hybrid_sac: snap_gap_m must be in [0, 1) m");
+    if (!(approach >= 0 && approach < 1))
+      throw UserError("hybrid_sac: snap_approach_m must be in [0, 1) m");
     if (mode == 0 || a.object == 0) return a;
     std::vector<ObjectXY> others;
     for (size_t i = 0; i < obs.positions.size(); ++i)
@@ -418,9 +441,16 @@ class HybridSac : public LearningAgent {
     // check's clearance: with the clearance alone (0.01 m) an N = 10 probe scored 26 % on the
     // validation set against 38 % with 0.03 m (results/README.md).
     const double keep_out = 2 * obs.object_radius_m + std::max(gap, obs.object_clearance_m) + 1e-4;
-    const std::optional<ObjectXY> spot = nearestClearSpot(
-        others, spotOf(obs, a.place[0], a.place[1]), keep_out,
-        {obs.place_x_min_m, obs.place_x_max_m, obs.place_y_min_m, obs.place_y_max_m});
+    const ObjectXY wanted = spotOf(obs, a.place[0], a.place[1]);
+    const SpotBox board{obs.place_x_min_m, obs.place_x_max_m, obs.place_y_min_m, obs.place_y_max_m};
+    // The way in to the spot from the front: no other object in front of it within
+    // snap_approach_m of its line along x, so behind each object a strip that width is kept out.
+    std::vector<SpotBox> shadows;
+    if (approach > 0)
+      for (const ObjectXY& o : others)
+        shadows.push_back({o.x_m, board.x_max_m + 1, o.y_m - approach, o.y_m + approach});
+    std::optional<ObjectXY> spot = nearestClearSpot(others, wanted, keep_out, board, shadows);
+    if (!spot && !shadows.empty()) spot = nearestClearSpot(others, wanted, keep_out, board);
     if (!spot) return a;
     const std::array<double, 2> from = a.place;
     a.place = {toUnit(spot->x_m, obs.place_x_min_m, obs.place_x_max_m),
@@ -431,7 +461,9 @@ class HybridSac : public LearningAgent {
 
   // act's action, from the plain copy of the actor (refreshed after every change of weights):
   // the same distribution as policyAction.
-  Action plainAction(const Observation& obs, bool sample) {
+  // With `excluded`, the argmax skips those objects.
+  Action plainAction(const Observation& obs, bool sample,
+                     const std::vector<int>* excluded = nullptr) {
     if (plain_stale_) refreshPlain();
     plainHeads(obs.state);
     Action a;
@@ -452,8 +484,14 @@ class HybridSac : public LearningAgent {
                          std::exp(log_std) * static_cast<double>(eps[i]));
       }
     } else {
-      a.object = static_cast<int>(std::max_element(logits_.begin(), logits_.end()) -
-                                  logits_.begin());  // the first maximum, as argmax
+      a.object = -1;  // the first maximum, as argmax
+      for (int k = 0; k < num_objects_; ++k) {
+        if (excluded && std::find(excluded->begin(), excluded->end(), k) != excluded->end())
+          continue;
+        if (a.object < 0 ||
+            logits_[static_cast<size_t>(k)] > logits_[static_cast<size_t>(a.object)])
+          a.object = k;
+      }
       for (int i = 0; i < kContinuous; ++i)
         c[i] = std::tanh(static_cast<double>(mean_[static_cast<size_t>(i)]));
     }
@@ -605,7 +643,8 @@ class HybridSac : public LearningAgent {
   double *hidden_units_, *hidden_layers_, *gamma_, *tau_, *lr_actor_, *lr_critic_, *lr_alpha_,
       *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *alpha_d_init_,
       *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_, *target_entropy_d_ratio_,
-      *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_, *snap_spot_, *snap_gap_m_;
+      *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_, *snap_spot_, *snap_gap_m_,
+      *snap_approach_m_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};
@@ -618,6 +657,7 @@ class HybridSac : public LearningAgent {
   int64_t env_steps_ = 0, updates_ = 0;
   LearnStats last_;
   std::vector<float> last_state_;
+  std::map<std::vector<float>, std::vector<int>> chosen_in_;  // eval_mode 3: objects by state
   struct Snap {
     std::array<double, 2> from, to;  // the actor's spot and the snapped one, in [-1, 1]
   };

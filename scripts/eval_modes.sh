@@ -1,9 +1,14 @@
 #!/usr/bin/env bash
-# How hybrid_sac acts at evaluation time (eval_mode 0: sample the policy; 1: argmax and tanh(mean);
-# 2: argmax, sampling again after an unchanged state), measured with the shipped models.
+# How the learned agents act at evaluation time, measured with the shipped models.
+#   hybrid_sac, eval_mode 0: sample the policy; 1: argmax and tanh(mean); 2: argmax, sampling
+#   again after an unchanged state; 3: argmax, and in a state met earlier in the episode the best
+#   object not chosen there yet.
+#   dore, mask_revisits 0: greedy, a failed choice masked; 1: every choice made in a state met
+#   earlier masked; each with corridor_m 0 (no corridor) and 0.11 m (placements kept out of the
+#   target's way in).
 # The choice is made on a validation set (screened like the kept sets, drawn from another seed;
 # certificates are not needed here, hence --queries 1), and shown on the kept sets too.
-# Writes results/eval_mode/{validation/, val_mode0..2/, kept_mode0..2/, summary.csv}.
+# Writes results/eval_mode/{validation/, val_*/, kept_*/, summary.csv, dore_summary.csv}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ortamp=build/ortamp
@@ -12,23 +17,40 @@ mkdir -p "$out"
 # Progress goes to a log; on a failure the log is shown and the script stops.
 run() { "$@" 2> "$out/stderr.log" || { cat "$out/stderr.log" >&2; exit 1; }; }
 run $ortamp instances --objects 5,10,15 --count 50 --seed 7 --queries 1 --out "$out/validation"
-echo "set,eval_mode,N,successes,episodes,success_rate" > "$out/summary.csv.tmp"
-for mode in 0 1 2; do
+# measure AGENT NAME CSV_PREFIX PARAM...: bench AGENT on both sets with the given --param values
+# into $out/{val,kept}_NAME, appending "set,CSV_PREFIX,N,successes,episodes,success_rate" rows.
+measure() {
+  local agent=$1 name=$2 prefix=$3 csv=$4
+  shift 4
+  local params=()
+  for p in "$@"; do params+=(--param "$agent.$p"); done
   for set in val kept; do
-    instances=()
+    local instances=()
     if [ "$set" = val ]; then instances=(--instances "$out/validation"); fi
-    run $ortamp bench --agents hybrid_sac --param "hybrid_sac.eval_mode=$mode" "${instances[@]}" \
+    run $ortamp bench --agents "$agent" "${params[@]}" "${instances[@]}" \
       --objects 5,10,15 --episodes 50 --jobs "${ORTAMP_JOBS:-$(nproc)}" --no-plots --overwrite \
-      --out "$out/${set}_mode$mode"
-    /usr/bin/python3 - "$out/${set}_mode$mode/summary.json" "$set" "$mode" >> "$out/summary.csv.tmp" <<'PY'
+      --out "$out/${set}_$name"
+    /usr/bin/python3 - "$out/${set}_$name/summary.json" "$agent" "$set" "$prefix" >> "$csv" <<'PY'
 import json, sys
-s = json.load(open(sys.argv[1]))["agents"]["hybrid_sac"]
+s = json.load(open(sys.argv[1]))["agents"][sys.argv[2]]
 for n in sorted(s, key=int):
     c = s[n]
-    print(f"{sys.argv[2]},{sys.argv[3]},{n},{c['successes']},{c['episodes']},{c['success_rate']:.2f}")
+    print(f"{sys.argv[3]},{sys.argv[4]},{n},{c['successes']},{c['episodes']},{c['success_rate']:.2f}")
 PY
+  done
+}
+echo "set,eval_mode,N,successes,episodes,success_rate" > "$out/summary.csv.tmp"
+for mode in 0 1 2 3; do
+  measure hybrid_sac "mode$mode" "$mode" "$out/summary.csv.tmp" "eval_mode=$mode"
+done
+echo "set,mask_revisits,corridor_m,N,successes,episodes,success_rate" > "$out/dore_summary.csv.tmp"
+for mask in 0 1; do
+  for corridor in 0 0.11; do
+    measure dore "dore_mask${mask}_corridor$corridor" "$mask,$corridor" "$out/dore_summary.csv.tmp" \
+      "mask_revisits=$mask" "corridor_m=$corridor"
   done
 done
 mv "$out/summary.csv.tmp" "$out/summary.csv"
+mv "$out/dore_summary.csv.tmp" "$out/dore_summary.csv"
 rm -f "$out/stderr.log"
-cat "$out/summary.csv" >&2
+cat "$out/summary.csv" "$out/dore_summary.csv" >&2

@@ -98,8 +98,9 @@ micro_rows = "\n".join([
     f"| hybrid_sac act, N = 15, argmax / sample | {figure('BM_HybridSacAct/15/1')} / "
     f"{figure('BM_HybridSacAct/15/0')} | ≤ 50 µs |",
     f"| hybrid_sac act, N = 5, argmax | {figure('BM_HybridSacAct/5/1')} | |",
-    f"| hybrid_sac spot snapping, N = 15 (added to act for a relocation) | "
-    f"{figure('BM_NearestClearSpot')} | (within act's 50 µs) |",
+    f"| hybrid_sac spot snapping, N = 15 (added to act for a relocation), circles only / with "
+    f"the way-in strips (snap_approach_m 0.095 m) | {figure('BM_NearestClearSpot/0')} / "
+    f"{figure('BM_NearestClearSpot/95')} | (within act's 50 µs) |",
     f"| hybrid_sac update (critics, actor, temperatures), N = 5 / 15 | "
     f"{figure('BM_HybridSacUpdate/5')} / {figure('BM_HybridSacUpdate/15')} | |",
     f"| dore act, N = 15, 0.08 m / 0.04 m cells | {figure('BM_DoreAct/15/80/16')} / "
@@ -267,13 +268,42 @@ if os.path.exists(eval_path):
     cells = {(r["set"], r["eval_mode"], r["N"]): f"{100 * float(r['success_rate']):.0f} %"
              for r in er}
     names = {"0": "0: sample", "1": "1: argmax",
-             "2": "2: argmax, sample again after an unchanged state"}
+             "2": "2: argmax, sample again after an unchanged state",
+             "3": "3: argmax, sample again in a state met earlier in the episode"}
     lines = ["| eval_mode | validation N=5 | N=10 | N=15 | kept sets N=5 | N=10 | N=15 |",
              "|---|---|---|---|---|---|---|"]
-    for m in ("0", "1", "2"):
+    for m in ("0", "1", "2", "3"):
+        if not any(k[1] == m for k in cells):
+            continue
         lines.append(f"| {names[m]} | " + " | ".join(
             cells.get((s, m, n), "") for s in ("val", "kept") for n in ("5", "10", "15")) + " |")
     eval_table = "\n".join(lines)
+# How DORE acts at evaluation time (also scripts/eval_modes.sh).
+dore_act_paragraph = "How DORE acts at evaluation time: not measured yet."
+dore_rules_path = os.path.join(root, "eval_mode", "dore_summary.csv")
+if os.path.exists(dore_rules_path):
+    with open(dore_rules_path, newline="") as f:
+        dr = list(csv.DictReader(f))
+    dcells = {(r["set"], r["mask_revisits"], r["corridor_m"], r["N"]):
+              f"{100 * float(r['success_rate']):.0f} %" for r in dr}
+    rules = sorted({(r["mask_revisits"], r["corridor_m"]) for r in dr})
+    dparams = summary.get("params", {}).get("dore", {})
+    lines = ["**How DORE acts at evaluation time** (`scripts/eval_modes.sh`, the shipped models, the "
+             "same validation and kept sets as hybrid SAC's table below). `mask_revisits` 0 masks a "
+             "failed choice until the state changes; 1 masks every choice made in a state met "
+             "earlier in the episode, so a cycle of relocations is not followed round again. "
+             "`corridor_m` keeps placement cells out of the target's way in (in front of it, within "
+             "that distance of its line), unless no other cell is free. The bench uses "
+             f"`mask_revisits` = {dparams.get('mask_revisits', '?'):g} and `corridor_m` = "
+             f"{dparams.get('corridor_m', '?'):g} m:" if dparams else
+             "**How DORE acts at evaluation time** (`scripts/eval_modes.sh`):",
+             "",
+             "| mask_revisits | corridor_m | validation N=5 | N=10 | N=15 | kept sets N=5 | N=10 | N=15 |",
+             "|---|---|---|---|---|---|---|---|"]
+    for m, c in rules:
+        lines.append(f"| {m} | {c} m | " + " | ".join(
+            dcells.get((st, m, c, n), "") for st in ("val", "kept") for n in ("5", "10", "15")) + " |")
+    dore_act_paragraph = "\n".join(lines)
 eval_default = summary.get("params", {}).get("hybrid_sac", {}).get("eval_mode", "?")
 if isinstance(eval_default, float) and eval_default.is_integer():
     eval_default = int(eval_default)
@@ -437,9 +467,9 @@ N = 5's training success over the last 100 episodes first reached 90 % at
 {first_reaching("hybrid_sac", "05", 90)}.
 N = 15 stays at the paper's 100 K: continued to 200 K (`--resume --steps 200000` on a copy of its
 folder, commit 4f2b87b's build, before spot snapping) it succeeded in 4 of its 6670 episodes
-after 100 K. With snapping, continued on copies of the shipped folders (`--resume`, which
-repeats an uninterrupted run bit for bit), neither gained on validation: N = 10 to 300 K steps
-44 % against the shipped 150 K model's 42 % (its training success per 20 K steps levels off at
+after 100 K. With snapping (the gap alone), continued on copies of the folders shipped at
+commit d97fca7 (`--resume`, which repeats an uninterrupted run bit for bit), neither gained on
+validation in eval mode 2: N = 10 to 300 K steps 44 % against that 150 K model's 42 % (its training success per 20 K steps levels off at
 37-40 % from 140 K), N = 15 to 200 K steps 0 % against 2 % (1 % over its last 100 episodes).
 
 **Spot snapping** (`snap_spot` = 1, `snap_gap_m` = 0.03 m, `sim/clear_spot.h`). Of the 476 steps
@@ -468,6 +498,38 @@ shared weights, reading h beside the object's position and its offset from the t
 training success over the last 100 episodes at 44 K steps against 28 % without them, at about a
 third of the steps per second; the code was not kept.
 
+**A clear way in for the snapped spot** (`snap_approach_m` = 0.095 m). With the gap alone, most
+of the N = 10 model's remaining failed placements on validation (85 of 114, in eval mode 2)
+were the carried object's approach line hitting an object in front of the spot. The snap now
+also keeps out of the strip behind every other object (nearer the robot than the spot and
+within `snap_approach_m` of its line along x: the open gripper's half-width in the scene's
+corridor, 0.06 m, plus a radius), falling back to the gap alone when no spot is left. Chosen on
+validation with the models of commit d97fca7 (trained without it) and eval mode 3
+(`build/ortamp bench --agents hybrid_sac --models DIR --param hybrid_sac.snap_approach_m=W
+--instances results/eval_mode/validation --objects 5,10,15 --episodes 50`):
+
+| snap_approach_m | validation N=5 | N=10 | N=15 |
+|---|---|---|---|
+| 0 (gap only) | 92 % | 48 % | 2 % |
+| 0.06 m | 92 % | 54 % | 4 % |
+| 0.08 m | 92 % | 58 % | 4 % |
+| 0.095 m (shipped) | 94 % | 56 % | 4 % |
+| 0.11 m | 94 % | 54 % | 4 % |
+| 0.13 m | 94 % | 50 % | 4 % |
+| 0.16 m | 94 % | 52 % | 4 % |
+
+Trained with it (a probe, `build/ortamp train --agent hybrid_sac --objects 10 --steps 100000
+--seed 1 --out DIR --param snap_approach_m=0.095`), N = 10's training success in the last tenth
+of 100 K steps was 52.3 % against 29.8 % for the same run with the gap alone (the table above),
+and 58 % on validation; at N = 15 4.7 % and 2 %. Tried and not kept: keeping the spot out of the
+target's own way in as well (in front of the target within 0.08 or 0.11 m of its line): with the
+way-in strips and the probe models, 92 / 56 / 2 % and 92 / 50 / 2 % on validation against
+94 / 58 / 2 % without it; without the strips, on the models of commit d97fca7, 92 / 42 / 2 %
+(0.08 m) and 90 / 42 / 2 % (0.11 m) against 94 / 42 / 2 % in eval mode 2, and a training probe
+at N = 10 with 0.11 m was no better than the run without it (its success over the last 100
+episodes was 24, 16 and 15 % at 43, 47 and 52 K steps; the run without it averaged 23 and 26 %
+over steps 40-50 K and 50-60 K) and was stopped there.
+
 Tried at N = 10 before spot snapping and not kept, each one setting changed from the then
 shipped ones (`build/ortamp
 train --agent hybrid_sac --objects 10 --steps 100000 --seed 1 --out DIR --param …`, commit
@@ -482,7 +544,9 @@ Success on the kept sets, the paper's figures as the floor: {targets_line}.
 
 **How the agent acts at evaluation time** (`scripts/eval_modes.sh`: the shipped models, 50
 instances per N). A failed step leaves the state unchanged, so a deterministic policy repeats its
-failure until M_a. The choice is made on a validation set screened like the kept sets but drawn
+failure until M_a; and a deterministic policy can move obstacles round a cycle of successful
+relocations until M_a (at N = 15 the mode-2 policy mostly moved the nearest obstacle back and forth
+in the front row). The choice is made on a validation set screened like the kept sets but drawn
 from seed 7 (`results/eval_mode/validation`), and shown on the kept sets as well. The bench uses
 `eval_mode` = {eval_default}:
 
@@ -516,6 +580,19 @@ nor harms: on the seed-7 set and a second one (`build/ortamp instances --objects
 as it is 40 % and 24 %, vfh_plus 36 % and 24 % (56 and 64 of 100 against vfh_plus's 60). The
 placement cells keep 0.03 m to every other object (`placement_gap_m`), room for the open fingers
 beside a neighbour: with 0.01 m most failed placements were the gripper's retreat hitting one.
+
+{dore_act_paragraph}
+
+Both rules came from the greedy policy's episodes: on the kept N = 10 set the models of commit
+d97fca7 made 333 successful relocations against 16 tries at the target, 292 of them into the
+front row of cells, moving the same few obstacles round (`results/bench/episodes.jsonl` at that
+commit). The corridor is also a mask during training, so the shipped models were
+retrained with it by the same commands; with the models of commit d97fca7 and the corridor at
+evaluation only, validation gave 36 / 34 / 4 % (`build/ortamp bench --agents dore --models DIR
+--instances results/eval_mode/validation --objects 5,10,15 --episodes 50`, both rules on), and
+with neither rule 36 / 30 / 4 %. Also tried and not kept: masking placement cells whose own way
+in is blocked (an object in front of the cell within 0.06 or 0.095 m of its line, the rule
+hybrid SAC's snap uses): 36 / 42 / 2 % on validation with the retrained models, no change.
 
 {dore_models_table}
 

@@ -21,12 +21,15 @@ double squaredDistance(const ObjectXY& a, const ObjectXY& b) {
 
 std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
                                          const ObjectXY& wanted, double min_distance_m,
-                                         const SpotBox& box) {
+                                         const SpotBox& box, const std::vector<SpotBox>& keep_out) {
   if (!std::isfinite(min_distance_m) || min_distance_m < 0)
     throw UserError("nearestClearSpot: min_distance_m must be finite and non-negative, got " +
                     std::to_string(min_distance_m));
   if (!(box.x_min_m <= box.x_max_m && box.y_min_m <= box.y_max_m))
     throw UserError("nearestClearSpot: the spot box is empty");
+  for (const SpotBox& k : keep_out)
+    if (!(k.x_min_m <= k.x_max_m && k.y_min_m <= k.y_max_m))
+      throw UserError("nearestClearSpot: a keep-out box is empty");
   const double d2_min = min_distance_m * min_distance_m;
   const double radius = min_distance_m + kOutward;
   const auto inBox = [&](const ObjectXY& p) {
@@ -36,6 +39,9 @@ std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
   const auto clear = [&](const ObjectXY& p) {
     for (const ObjectXY& o : others)
       if (squaredDistance(p, o) < d2_min) return false;
+    for (const SpotBox& k : keep_out)
+      if (p.x_m > k.x_min_m && p.x_m < k.x_max_m && p.y_m > k.y_min_m && p.y_m < k.y_max_m)
+        return false;
     return true;
   };
 
@@ -54,16 +60,24 @@ std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
     }
   };
 
-  // The box alone: the clamped point, the projections onto the edges, the corners.
+  // The edges, as lines x = const and y = const: the box's and the keep-out boxes'.
+  std::vector<double> xs{box.x_min_m, box.x_max_m}, ys{box.y_min_m, box.y_max_m};
+  for (const SpotBox& k : keep_out) {
+    xs.insert(xs.end(), {k.x_min_m, k.x_max_m});
+    ys.insert(ys.end(), {k.y_min_m, k.y_max_m});
+  }
+  // The clamped point, the projections onto the edges, and where two edges meet.
   consider(start);
-  consider({box.x_min_m, start.y_m});
-  consider({box.x_max_m, start.y_m});
-  consider({start.x_m, box.y_min_m});
-  consider({start.x_m, box.y_max_m});
-  for (double x : {box.x_min_m, box.x_max_m})
-    for (double y : {box.y_min_m, box.y_max_m}) consider({x, y});
+  for (double x : xs) {
+    consider({x, wanted.y_m});
+    consider({x, start.y_m});
+    for (double y : ys) consider({x, y});
+  }
+  for (double y : ys) {
+    consider({wanted.x_m, y});
+    consider({start.x_m, y});
+  }
 
-  const double xs[2] = {box.x_min_m, box.x_max_m}, ys[2] = {box.y_min_m, box.y_max_m};
   for (size_t i = 0; i < others.size(); ++i) {
     const ObjectXY& c = others[i];
     // The radial projection of `wanted` onto the circle (any direction when it is the centre).

@@ -18,13 +18,16 @@ struct SpotBox {
 };
 
 // The point of `box` nearest to `wanted` (Euclidean) whose distance to every centre in `others` is
-// at least `min_distance_m`; `wanted` itself when it already is; nullopt when no point of the box
-// is (a full board). Exact: the nearest free point is `wanted`, a projection onto one circle of
-// radius min_distance_m or one edge, or a vertex where two of those meet, and every such candidate
-// is tried (O(n^3) for n others; 1.9 us for 14 in bench_micro's BM_NearestClearSpot).
-// Throws UserError when min_distance_m is negative or not finite, or the box is empty.
+// at least `min_distance_m` and which lies inside none of the `keep_out` boxes (open: their edges
+// are allowed); `wanted` itself when it already is; nullopt when no point of the box is (a full
+// board). Exact: the nearest free point is `wanted`, a projection onto one circle of radius
+// min_distance_m or one edge (of `box` or a keep-out box), or a vertex where two of those meet,
+// and every such candidate is tried (O(n^3) for n others; 1.9 us for 14 and no keep-out boxes in
+// bench_micro's BM_NearestClearSpot).
+// Throws UserError when min_distance_m is negative or not finite, or a box is empty.
 std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
                                          const ObjectXY& wanted, double min_distance_m,
-                                         const SpotBox& box);
+                                         const SpotBox& box,
+                                         const std::vector<SpotBox>& keep_out = {});
 
 }  // namespace ortamp

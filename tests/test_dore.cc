@@ -137,6 +137,35 @@ TEST_F(DoreGrid, PlacementMaskKeepsTheGapToOtherObjects) {
   EXPECT_FALSE(dore::placementMask(wide_gap, board, 1)[12]);
 }
 
+// The target on cell 31 (row 3, column 4): with corridor_m = 0.1 the cells in front of it (rows
+// 0 to 2) within 0.1 m of its line (columns 3 to 5: 0.08 m off; columns 2 and 6 are 0.16 m off)
+// are refused; beside it and behind it, and everywhere with corridor_m = 0, they are not. When
+// only corridor cells are free, they are allowed after all (a full board keeps its placements).
+TEST_F(DoreGrid, ACorridorKeepsTheTargetsWayInFree) {
+  const Observation o = env_.reset(1);
+  const dore::Grid g = dore::Grid::fromObservation(o, 0.08, 0.01, 0.1);
+  const std::vector<ObjectXY> board = {g.cellCentre(31), g.cellCentre(0)};
+  const std::vector<char> ok = dore::placementMask(g, board, 1);
+  for (int row = 0; row < 3; ++row)
+    for (int col = 3; col <= 5; ++col) EXPECT_FALSE(ok[static_cast<size_t>(row * 9 + col)]);
+  EXPECT_TRUE(ok[2 * 9 + 2]);  // in front, 0.16 m to the side
+  EXPECT_TRUE(ok[2 * 9 + 6]);
+  EXPECT_TRUE(ok[3 * 9 + 3]);  // beside the target, not in front of it
+  const dore::Grid none = dore::Grid::fromObservation(o, 0.08, 0.01, 0.0);
+  EXPECT_TRUE(dore::placementMask(none, board, 1)[2 * 9 + 4]);
+  // A board whose only free cells lie in the corridor: they stay allowed.
+  std::vector<ObjectXY> full = {g.cellCentre(31)};
+  for (int cell = 0; cell < g.cells(); ++cell) {
+    const bool corridor = cell / 9 < 3 && cell % 9 >= 3 && cell % 9 <= 5;
+    if (!corridor && cell != 31) full.push_back(g.cellCentre(cell));
+  }
+  const std::vector<char> only = dore::placementMask(g, full, 1);
+  EXPECT_TRUE(only[1 * 9 + 4]);
+  EXPECT_EQ(std::count(only.begin(), only.end(), 1), 9);
+  expectUserError([&] { dore::Grid::fromObservation(o, 0.08, 0.01, -0.1); },
+                  "corridor_m must be in [0, 1) m");
+}
+
 TEST_F(DoreGrid, TheAgentRefusesWhatItCannotActOn) {
   auto agent = makeDore();
   agent->reset(1);
@@ -187,6 +216,35 @@ TEST_F(DoreGrid, ASavedModelActsAsItsAgentAndAFailedChoiceIsNotRepeated) {
   std::ofstream(dir + "/flip.pt", std::ios::binary) << bytes;
   expectUserError([&] { fresh->load(dir + "/flip.pt"); }, "flip.pt");
   EXPECT_EQ(fresh->numObjects(), 0);
+}
+
+// A cycle of relocations (A, B, A): with mask_revisits = 1 the choice made in A is masked when A
+// comes back, with 0 it is made again; a model's file does not override the setting.
+TEST_F(DoreGrid, AChoiceMadeInAStateMetBeforeIsMaskedWhenItComesBack) {
+  const std::string dir = testing_support::tempDir("dore_revisits");
+  auto trained = makeDore();
+  trained->initialize(5, 42);
+  trained->setParam("mask_revisits", 0);
+  trained->save(dir + "/model.pt");
+  const Observation a = env_.reset(1), b = env_.reset(2);
+  ASSERT_NE(a.state, b.state);
+  for (double rule : {1.0, 0.0}) {
+    auto agent = makeDore();
+    agent->setParam("mask_revisits", rule);
+    agent->load(dir + "/model.pt");
+    EXPECT_EQ(agent->param("mask_revisits"), rule);
+    agent->reset(1);
+    const Action first = agent->act(a);
+    agent->act(b);
+    const Action back = agent->act(a);
+    const bool same = back.object == first.object && back.place == first.place;
+    EXPECT_EQ(same, rule == 0) << "mask_revisits = " << rule;
+  }
+  auto agent = makeDore();
+  agent->initialize(5, 1);
+  agent->setParam("mask_revisits", 2);
+  agent->reset(1);
+  expectUserError([&] { agent->act(a); }, "mask_revisits must be 0 or 1");
 }
 
 TEST(DoreTraining, AModelOfOneNStartsARunOfAnother) {

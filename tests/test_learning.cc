@@ -183,7 +183,7 @@ TEST_F(HybridSacFiles, ASavedModelActsExactlyAsTheAgentThatSavedIt) {
     EXPECT_EQ(loaded->param("snap_spot"), snap);
     for (uint64_t s : {1, 2, 3}) {
       const Observation o = observe5(s);
-      for (double mode : {0, 1, 2}) {
+      for (double mode : {0, 1, 2, 3}) {
         agent->setParam("eval_mode", mode);
         loaded->setParam("eval_mode", mode);
         agent->reset(s);
@@ -236,12 +236,44 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepTheirGapToEveryOtherObject) {
   const Observation o = env10.reset(1);
   for (const auto& [key, value, message] :
        {std::tuple{"snap_gap_m", -0.01, "snap_gap_m must be in [0, 1) m"},
+        std::tuple{"snap_approach_m", -0.1, "snap_approach_m must be in [0, 1) m"},
         std::tuple{"snap_spot", 2.0, "snap_spot must be 0 or 1"}}) {
     auto agent = makeLearned("hybrid_sac");
     agent->initialize(10, 8);
     agent->setParam(key, value);
     agent->reset(1);
     expectUserError([&] { agent->act(o); }, message);
+  }
+}
+
+// snap_approach_m > 0: no other object stands in front of a snapped spot within snap_approach_m of
+// its line along x (the carried object's way in is clear); without it the same policy's spots do
+// have one there, so the check is not idle.
+TEST_F(HybridSacFiles, SnappedSpotsHaveAClearWayIn) {
+  const double width = 0.095;
+  for (double approach : {width, 0.0}) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("eval_mode", 0);  // sampled: many objects and spots
+    agent->setParam("snap_approach_m", approach);
+    agent->initialize(5, 8);
+    int checked = 0, blocked = 0;
+    for (uint64_t seed = 1; seed <= 60; ++seed) {
+      const Observation o = observe5(seed);
+      agent->reset(seed);
+      const Action a = agent->act(o);
+      if (a.object == 0) continue;
+      ++checked;
+      const ObjectXY spot = spotOf(o, a.place[0], a.place[1]);
+      for (size_t j = 0; j < o.positions.size(); ++j)
+        blocked += static_cast<int>(j) != a.object && o.positions[j].x_m < spot.x_m - 1e-6 &&
+                   std::abs(o.positions[j].y_m - spot.y_m) < width - 1e-6;
+    }
+    ASSERT_GT(checked, 30);
+    if (approach > 0)
+      EXPECT_EQ(blocked, 0);
+    else
+      EXPECT_GT(blocked, 0)
+          << "no spot had an object in its way without the rule: the check is idle";
   }
 }
 
@@ -295,6 +327,37 @@ TEST_F(HybridSacFiles, ArgmaxModeResamplesOnlyAfterAnUnchangedState) {
   const Action a2 = agent->act(o);  // the same state again: the last action failed
   EXPECT_EQ(a1.place, first.place) << "mode 2 starts with the argmax";
   EXPECT_NE(a2.place, a1.place) << "mode 2 did not resample after an unchanged state";
+}
+
+// A cycle of successful steps (A, B, A): mode 2 sees a changed state each time and repeats its
+// argmax; mode 3 knows A from before and takes the best object not chosen there yet, each object
+// once, then samples.
+TEST_F(HybridSacFiles, CycleModeTakesTheNextBestObjectInAStateMetBefore) {
+  auto agent = makeLearned("hybrid_sac");
+  agent->initialize(5, 4);
+  const Observation a = observe5(5), b = observe5(6);
+  ASSERT_NE(a.state, b.state);
+  agent->setParam("eval_mode", 2);
+  agent->reset(1);
+  const Action argmax_a = agent->act(a);
+  agent->act(b);
+  EXPECT_EQ(agent->act(a).object, argmax_a.object) << "mode 2 changed its choice in a new state";
+  agent->setParam("eval_mode", 3);
+  agent->reset(1);
+  const Action first = agent->act(a);
+  EXPECT_EQ(first.object, argmax_a.object) << "mode 3 starts with the argmax";
+  EXPECT_EQ(first.place, argmax_a.place);
+  std::set<int> objects{first.object};
+  for (int visit = 1; visit < 5; ++visit) {
+    agent->act(b);
+    objects.insert(agent->act(a).object);
+  }
+  EXPECT_EQ(objects.size(), 5u) << "mode 3 did not try every object once in the state met again";
+  agent->act(a);    // every object was chosen in a: a sample, which must still be a valid action
+  agent->reset(1);  // a new episode forgets the states met
+  EXPECT_EQ(agent->act(a).object, argmax_a.object) << "reset did not clear the states met";
+  agent->setParam("eval_mode", 4);
+  expectUserError([&] { agent->act(a); }, "eval_mode must be 0, 1, 2 or 3");
 }
 
 TEST_F(HybridSacFiles, DamagedMissingAndForeignFilesAreRefusedWithOneLine) {

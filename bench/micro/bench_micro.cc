@@ -220,25 +220,33 @@ BENCHMARK(BM_HybridSacAct)
 
 // hybrid_sac's spot snapping (snap_spot = 1) at N = 15: the nearest spot clear of the 14 objects
 // not moved, wanted at another object's centre (never clear, so every candidate is tried).
-// Each iteration moves a different object onto the next one's centre.
+// Each iteration moves a different object onto the next one's centre. Argument: snap_approach_m
+// in mm (0: circles only; 95: also the strip behind each of the 14, as the shipped setting).
 void BM_NearestClearSpot(benchmark::State& state) {
   ortamp::Env env(std::make_shared<const ortamp::World>(scene(), 15));
   const ortamp::Observation obs = env.reset(3);
   const double keep_out = 2 * obs.object_radius_m + obs.object_clearance_m;
+  const double approach_m = static_cast<double>(state.range(0)) / 1000.0;
   const ortamp::SpotBox box{obs.place_x_min_m, obs.place_x_max_m, obs.place_y_min_m,
                             obs.place_y_max_m};
   const size_t n = obs.positions.size();
   size_t moved = 0;
   for (auto _ : state) {
     std::vector<ortamp::ObjectXY> others;
-    for (size_t i = 0; i < n; ++i)
-      if (i != moved) others.push_back(obs.positions[i]);
+    std::vector<ortamp::SpotBox> shadows;
+    for (size_t i = 0; i < n; ++i) {
+      if (i == moved) continue;
+      const ortamp::ObjectXY& o = obs.positions[i];
+      others.push_back(o);
+      if (approach_m > 0)
+        shadows.push_back({o.x_m, box.x_max_m + 1, o.y_m - approach_m, o.y_m + approach_m});
+    }
     benchmark::DoNotOptimize(
-        ortamp::nearestClearSpot(others, obs.positions[(moved + 1) % n], keep_out, box));
+        ortamp::nearestClearSpot(others, obs.positions[(moved + 1) % n], keep_out, box, shadows));
     moved = (moved + 1) % n;
   }
 }
-BENCHMARK(BM_NearestClearSpot)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NearestClearSpot)->Arg(0)->Arg(95)->Unit(benchmark::kMicrosecond);
 
 // One hybrid_sac update (critics, actor, both temperatures, Polyak) with the shipped settings:
 // what a training step costs beside the environment's step.
