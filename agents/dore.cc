@@ -302,7 +302,7 @@ class Dore : public LearningAgent {
       params = learning::readString(a, "params");
       loop = learning::readString(a, "loop");
     });
-    learning::paramsFromJson(*this, params, path);
+    learning::paramsFromJson(*this, params, path, {}, learning::MissingParams::kRefuse);
     build(h.num_objects);
     num_objects_ = 0;  // set again once everything is read
     learning::loadModule(*q_object_, a, "q_object", path);

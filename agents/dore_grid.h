@@ -36,8 +36,8 @@ struct Grid {
   double corridor_m = 0;  // half-width of the target's way in kept free of placements (0: none)
 
   int cells() const { return rows * cols; }
-  // Throws UserError for a cell size that is not positive or gives more than 4096 cells, or a
-  // negative gap or corridor.
+  // Throws UserError for a cell size that is not positive or gives more than 4096 cells, a negative
+  // gap, or a corridor outside [0, 1) m.
   static Grid fromObservation(const Observation& o, double cell_m, double placement_gap_m,
                               double corridor_m = 0);
 
@@ -66,7 +66,9 @@ std::vector<char> objectMask(const Grid& g, const std::vector<ObjectXY>& objects
 // Where object `chosen` may go: cell centres inside the placement range, clear of every other
 // object by 2 r + placement_gap_m, and not within 2 r of where it stands (a move that moves
 // nothing); with corridor_m > 0 also not in the target's way in (in front of the target's centre,
-// less than corridor_m from its line along x), unless that leaves no cell. May be all zeros.
+// less than corridor_m from its line along x), unless that leaves no free cell (the agent's
+// masking of cells already tried comes after, so a state whose cells outside the corridor were
+// all tried moves on to another object). May be all zeros.
 std::vector<char> placementMask(const Grid& g, const std::vector<ObjectXY>& objects, int chosen);
 
 }  // namespace ortamp::dore

@@ -384,10 +384,13 @@ class HybridSac : public LearningAgent {
 
   // The stored parameters replace the current ones (a model is used as it was trained), except
   // eval_mode for a model: how to act is an evaluation choice (the agent's default or --param).
-  void setParamsJson(const std::string& text, const std::string& path, bool keep_eval_mode) {
-    learning::paramsFromJson(
-        *this, text, path,
-        keep_eval_mode ? std::set<std::string>{"eval_mode"} : std::set<std::string>{});
+  // A checkpoint must hold every parameter; a model keeps the current value of one it lacks.
+  void setParamsJson(const std::string& text, const std::string& path, bool model) {
+    if (model) {
+      learning::paramsFromJson(*this, text, path, {"eval_mode"});
+    } else {
+      learning::paramsFromJson(*this, text, path, {}, learning::MissingParams::kRefuse);
+    }
   }
 
   // Fresh networks, temperatures and optimizers for N objects.

@@ -269,7 +269,7 @@ if os.path.exists(eval_path):
              for r in er}
     names = {"0": "0: sample", "1": "1: argmax",
              "2": "2: argmax, sample again after an unchanged state",
-             "3": "3: argmax, sample again in a state met earlier in the episode"}
+             "3": "3: argmax, the next best object in a state met earlier in the episode"}
     lines = ["| eval_mode | validation N=5 | N=10 | N=15 | kept sets N=5 | N=10 | N=15 |",
              "|---|---|---|---|---|---|---|"]
     for m in ("0", "1", "2", "3"):
@@ -278,6 +278,11 @@ if os.path.exists(eval_path):
         lines.append(f"| {names[m]} | " + " | ".join(
             cells.get((s, m, n), "") for s in ("val", "kept") for n in ("5", "10", "15")) + " |")
     eval_table = "\n".join(lines)
+def number(v):
+    """A parameter's value as the files give it (0.11, 1), or "?" when the bench did not record it."""
+    return f"{v:g}" if isinstance(v, (int, float)) else "?"
+
+
 # How DORE acts at evaluation time (also scripts/eval_modes.sh).
 dore_act_paragraph = "How DORE acts at evaluation time: not measured yet."
 dore_rules_path = os.path.join(root, "eval_mode", "dore_summary.csv")
@@ -294,8 +299,8 @@ if os.path.exists(dore_rules_path):
              "earlier in the episode, so a cycle of relocations is not followed round again. "
              "`corridor_m` keeps placement cells out of the target's way in (in front of it, within "
              "that distance of its line), unless no other cell is free. The bench uses "
-             f"`mask_revisits` = {dparams.get('mask_revisits', '?'):g} and `corridor_m` = "
-             f"{dparams.get('corridor_m', '?'):g} m:" if dparams else
+             f"`mask_revisits` = {number(dparams.get('mask_revisits'))} and `corridor_m` = "
+             f"{number(dparams.get('corridor_m'))} m:" if dparams else
              "**How DORE acts at evaluation time** (`scripts/eval_modes.sh`):",
              "",
              "| mask_revisits | corridor_m | validation N=5 | N=10 | N=15 | kept sets N=5 | N=10 | N=15 |",
@@ -528,7 +533,10 @@ way-in strips and the probe models, 92 / 56 / 2 % and 92 / 50 / 2 % on validatio
 (0.08 m) and 90 / 42 / 2 % (0.11 m) against 94 / 42 / 2 % in eval mode 2, and a training probe
 at N = 10 with 0.11 m was no better than the run without it (its success over the last 100
 episodes was 24, 16 and 15 % at 43, 47 and 52 K steps; the run without it averaged 23 and 26 %
-over steps 40-50 K and 50-60 K) and was stopped there.
+over steps 40-50 K and 50-60 K) and was stopped there. Nor starting each strip before its
+object's centre (by 0.035 m, a radius, or 0.065 m, a radius and the finger tips' reach past the
+spot): 94 / 56 / 4 % and 94 / 50 / 4 % with the models of commit d97fca7, 94 / 58 / 2 % and
+94 / 56 / 2 % with the probe models, against 94 / 56 / 4 % and 94 / 58 / 2 % at the centre.
 
 Tried at N = 10 before spot snapping and not kept, each one setting changed from the then
 shipped ones (`build/ortamp

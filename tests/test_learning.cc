@@ -2,6 +2,7 @@
 // values, the replay buffer, model and checkpoint files (round trips and every refusal), and the
 // training loop's repeatability and resume.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <dlfcn.h>
 
@@ -12,6 +13,7 @@
 #include <tuple>
 
 #include "agents/hybrid_sac_losses.h"
+#include "agents/learning/hyperparameters.h"
 #include "agents/learning/learning_agent.h"
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
@@ -412,6 +414,30 @@ class Training : public ::testing::Test {
   }
   std::string dir_ = testing_support::tempDir("training");
 };
+
+// A file written before a parameter existed: a model keeps the current value of the one it lacks
+// (a setting for how to act or snap), a checkpoint is refused with one line naming it, since
+// resuming under a rule the run did not start with is not the same run.
+TEST(Hyperparameters, AFileWithoutOneOfTheParametersIsAModelOrNothing) {
+  auto agent = makeLearned("hybrid_sac");
+  agent->setParam("snap_approach_m", 0.05);
+  nlohmann::json stored = nlohmann::json::parse(learning::paramsToJson(*agent));
+  stored["snap_gap_m"] = 0.02;
+  stored.erase("snap_approach_m");
+  learning::paramsFromJson(*agent, stored.dump(), "old_model.pt");
+  EXPECT_EQ(agent->param("snap_gap_m"), 0.02);
+  EXPECT_EQ(agent->param("snap_approach_m"), 0.05);
+  expectUserError(
+      [&] {
+        learning::paramsFromJson(*agent, stored.dump(), "old_checkpoint.pt", {},
+                                 learning::MissingParams::kRefuse);
+      },
+      "old_checkpoint.pt: not a usable file of this agent (it has no parameter "
+      "'snap_approach_m'");
+  stored["no_such_parameter"] = 1;
+  expectUserError([&] { learning::paramsFromJson(*agent, stored.dump(), "odd.pt"); },
+                  "unknown parameter 'no_such_parameter'");
+}
 
 TEST_F(Training, TwoRunsWithTheSameSeedGiveIdenticalLogsAndAResumedRunContinuesExactly) {
   const TrainSummary a = runTraining(small(dir_ + "/a", 160));

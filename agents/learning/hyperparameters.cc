@@ -38,7 +38,7 @@ std::string paramsToJson(const Agent& agent) {
 }
 
 void paramsFromJson(Agent& agent, const std::string& text, const std::string& path,
-                    const std::set<std::string>& keep) {
+                    const std::set<std::string>& keep, MissingParams missing) {
   const auto fail = [&](const std::string& what) {
     throw UserError(path + ": not a usable file of this agent (" + what + ")");
   };
@@ -54,6 +54,11 @@ void paramsFromJson(Agent& agent, const std::string& text, const std::string& pa
     if (keep.count(key)) continue;
     agent.setParam(key, v.get<double>());
   }
+  if (missing == MissingParams::kRefuse)
+    for (const AgentParam& p : agent.params())
+      if (!j.contains(p.name))
+        fail("it has no parameter '" + p.name +
+             "': written by an older version; resume it with that version or start afresh");
 }
 
 int positiveInt(double value, const std::string& agent, const std::string& what) {

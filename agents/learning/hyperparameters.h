@@ -23,10 +23,16 @@ void refuseUnknownKeys(const Agent& agent, const nlohmann::json& file, const std
 
 // The agent's parameters as a JSON object (text), for its files.
 std::string paramsToJson(const Agent& agent);
+// What a file that lacks one of the agent's parameters (written before it existed) means.
+enum class MissingParams {
+  kKeepCurrent,  // a model: the current value (the agent's default or --param) stands
+  kRefuse,       // a checkpoint: UserError, since resuming under a new rule is not the same run
+};
 // Sets the parameters stored in a file (UserError naming `path` for text that is not a JSON
 // object of known numbers), except those named in `keep`.
 void paramsFromJson(Agent& agent, const std::string& text, const std::string& path,
-                    const std::set<std::string>& keep = {});
+                    const std::set<std::string>& keep = {},
+                    MissingParams missing = MissingParams::kKeepCurrent);
 
 // A setting that must be a positive integer (sizes, counts); UserError naming agent and setting.
 int positiveInt(double value, const std::string& agent, const std::string& what);
