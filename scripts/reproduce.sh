@@ -11,7 +11,7 @@
 #   results/models/      the shipped hybrid_sac and dore models (benched as they are; --train
 #                        retrains them first with scripts/train_models.sh, about half an hour
 #                        on 2 cores)
-#   results/eval_mode/   how hybrid_sac acts at evaluation time, four ways, measured
+#   results/eval_mode/   how hybrid_sac (four ways) and dore (four ways) act at evaluation time
 #   results/python/      the Python module's speed figures and a Python agent benched beside random
 # Usage: scripts/reproduce.sh [--train]
 set -euo pipefail

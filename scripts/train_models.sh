@@ -6,7 +6,7 @@
 # Each folder keeps the exact command (command.txt), the progress lines (train.log), the
 # per-episode log (train_log.csv), the curves (curves.png) and the model. The checkpoints stay
 # beside them but are not committed (they hold the replay buffer).
-# hybrid_sac runs N = 5 on one core and N = 10 then N = 15 on the other (about 21 minutes on 2
+# hybrid_sac runs N = 5 on one core and N = 10 then N = 15 on the other (20 to 30 minutes on 2
 # cores, each training with a second one beside it; the times are in results/README.md).
 # dore runs a curriculum, one after another (about 10 minutes on one core): its
 # networks are fully convolutional, so N = 10 starts from the N = 5 model (`--init-from`), with
