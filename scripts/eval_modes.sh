@@ -6,9 +6,11 @@
 #   dore, mask_revisits 0: greedy, a failed choice masked; 1: every choice made in a state met
 #   earlier masked; each with corridor_m 0 (no corridor) and 0.11 m (placements kept out of the
 #   target's way in).
-# The choice is made on a validation set (screened like the kept sets, drawn from another seed;
-# certificates are not needed here, hence --queries 1), and shown on the kept sets too.
-# Writes results/eval_mode/{validation/, val_*/, kept_*/, summary.csv, dore_summary.csv}.
+# The choice is made on two validation sets (screened like the kept sets, drawn from other seeds:
+# 50 per N from seed 7 and 150 per N from seed 8; certificates are not needed here, hence
+# --queries 1), and shown on the kept sets too.
+# Writes results/eval_mode/{validation/, validation8/, val_*/, val8_*/, kept_*/, summary.csv,
+# dore_summary.csv}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ortamp=build/ortamp
@@ -17,6 +19,7 @@ mkdir -p "$out"
 # Progress goes to a log; on a failure the log is shown and the script stops.
 run() { "$@" 2> "$out/stderr.log" || { cat "$out/stderr.log" >&2; exit 1; }; }
 run $ortamp instances --objects 5,10,15 --count 50 --seed 7 --queries 1 --out "$out/validation"
+run $ortamp instances --objects 5,10,15 --count 150 --seed 8 --queries 1 --out "$out/validation8"
 # measure AGENT NAME CSV_PREFIX PARAM...: bench AGENT on both sets with the given --param values
 # into $out/{val,kept}_NAME, appending "set,CSV_PREFIX,N,successes,episodes,success_rate" rows.
 measure() {
@@ -24,12 +27,13 @@ measure() {
   shift 4
   local params=()
   for p in "$@"; do params+=(--param "$agent.$p"); done
-  for set in val kept; do
-    local instances=()
+  for set in val val8 kept; do
+    local instances=() episodes=50
     if [ "$set" = val ]; then instances=(--instances "$out/validation"); fi
+    if [ "$set" = val8 ]; then instances=(--instances "$out/validation8"); episodes=150; fi
     run $ortamp bench --agents "$agent" "${params[@]}" "${instances[@]}" \
-      --objects 5,10,15 --episodes 50 --jobs "${ORTAMP_JOBS:-$(nproc)}" --no-plots --overwrite \
-      --out "$out/${set}_$name"
+      --objects 5,10,15 --episodes "$episodes" --jobs "${ORTAMP_JOBS:-$(nproc)}" --no-plots \
+      --overwrite --out "$out/${set}_$name"
     /usr/bin/python3 - "$out/${set}_$name/summary.json" "$agent" "$set" "$prefix" >> "$csv" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))["agents"][sys.argv[2]]

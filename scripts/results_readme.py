@@ -259,25 +259,42 @@ dore_cost_rows = "\n".join(
                               ("80", "0.08 m: 4 x 9", "32", ("15",)))
     for n in ns)
 
-# How hybrid_sac acts at evaluation time (scripts/eval_modes.sh).
+# How the learned agents act at evaluation time (scripts/eval_modes.sh): one row per rule, the
+# success on both validation sets and the kept sets, and the total over both validation sets
+# (the choice is made on that total).
+EVAL_SETS = (("val", "validation, seed 7"), ("val8", "validation, seed 8"), ("kept", "kept sets"))
+
+
+def rules_table(rows, key_columns, label):
+    """A markdown table of success per set and N for each rule (the key columns' values)."""
+    cells, totals = {}, {}
+    for r in rows:
+        rule = tuple(r[k] for k in key_columns)
+        cells[(r["set"], rule, r["N"])] = f"{100 * float(r['success_rate']):.0f} %"
+        if r["set"] != "kept":
+            won, runs = totals.get(rule, (0, 0))
+            totals[rule] = (won + int(r["successes"]), runs + int(r["episodes"]))
+    header = " | ".join(f"{name} N={n}" if n == "5" else f"N={n}"
+                        for _, name in EVAL_SETS for n in ("5", "10", "15"))
+    lines = [f"| {' | '.join(key_columns)} | {header} | validation, both sets, all N |",
+             "|" + "---|" * (len(key_columns) + 10)]
+    for rule in sorted({tuple(r[k] for k in key_columns) for r in rows}):
+        won, runs = totals.get(rule, (0, 0))
+        lines.append(f"| {label(rule)} | " + " | ".join(
+            cells.get((st, rule, n), "") for st, _ in EVAL_SETS for n in ("5", "10", "15")) +
+            f" | {won} of {runs} |")
+    return "\n".join(lines)
+
+
 eval_table = "Not measured yet."
 eval_path = os.path.join(root, "eval_mode", "summary.csv")
 if os.path.exists(eval_path):
     with open(eval_path, newline="") as f:
         er = list(csv.DictReader(f))
-    cells = {(r["set"], r["eval_mode"], r["N"]): f"{100 * float(r['success_rate']):.0f} %"
-             for r in er}
     names = {"0": "0: sample", "1": "1: argmax",
              "2": "2: argmax, sample again after an unchanged state",
              "3": "3: argmax, the next best object in a state met earlier in the episode"}
-    lines = ["| eval_mode | validation N=5 | N=10 | N=15 | kept sets N=5 | N=10 | N=15 |",
-             "|---|---|---|---|---|---|---|"]
-    for m in ("0", "1", "2", "3"):
-        if not any(k[1] == m for k in cells):
-            continue
-        lines.append(f"| {names[m]} | " + " | ".join(
-            cells.get((s, m, n), "") for s in ("val", "kept") for n in ("5", "10", "15")) + " |")
-    eval_table = "\n".join(lines)
+    eval_table = rules_table(er, ("eval_mode",), lambda rule: names.get(rule[0], rule[0]))
 def number(v):
     """A parameter's value as the files give it (0.11, 1), or "?" when the bench did not record it."""
     return f"{v:g}" if isinstance(v, (int, float)) else "?"
@@ -289,12 +306,10 @@ dore_rules_path = os.path.join(root, "eval_mode", "dore_summary.csv")
 if os.path.exists(dore_rules_path):
     with open(dore_rules_path, newline="") as f:
         dr = list(csv.DictReader(f))
-    dcells = {(r["set"], r["mask_revisits"], r["corridor_m"], r["N"]):
-              f"{100 * float(r['success_rate']):.0f} %" for r in dr}
-    rules = sorted({(r["mask_revisits"], r["corridor_m"]) for r in dr})
     dparams = summary.get("params", {}).get("dore", {})
     lines = ["**How DORE acts at evaluation time** (`scripts/eval_modes.sh`, the shipped models, the "
-             "same validation and kept sets as hybrid SAC's table below). `mask_revisits` 0 masks a "
+             "same validation and kept sets as hybrid SAC's table below; the rules are chosen on the "
+             "total over both validation sets). `mask_revisits` 0 masks a "
              "failed choice until the state changes; 1 masks every choice made in a state met "
              "earlier in the episode, so a cycle of relocations is not followed round again. "
              "`corridor_m` keeps placement cells out of the target's way in (in front of it, within "
@@ -303,11 +318,8 @@ if os.path.exists(dore_rules_path):
              f"{number(dparams.get('corridor_m'))} m:" if dparams else
              "**How DORE acts at evaluation time** (`scripts/eval_modes.sh`):",
              "",
-             "| mask_revisits | corridor_m | validation N=5 | N=10 | N=15 | kept sets N=5 | N=10 | N=15 |",
-             "|---|---|---|---|---|---|---|---|"]
-    for m, c in rules:
-        lines.append(f"| {m} | {c} m | " + " | ".join(
-            dcells.get((st, m, c, n), "") for st in ("val", "kept") for n in ("5", "10", "15")) + " |")
+             rules_table(dr, ("mask_revisits", "corridor_m"),
+                         lambda rule: f"{rule[0]} | {rule[1]} m")]
     dore_act_paragraph = "\n".join(lines)
 eval_default = summary.get("params", {}).get("hybrid_sac", {}).get("eval_mode", "?")
 if isinstance(eval_default, float) and eval_default.is_integer():
@@ -554,8 +566,11 @@ Success on the kept sets, the paper's figures as the floor: {targets_line}.
 instances per N). A failed step leaves the state unchanged, so a deterministic policy repeats its
 failure until M_a; and a deterministic policy can move obstacles round a cycle of successful
 relocations until M_a (at N = 15 the mode-2 policy mostly moved the nearest obstacle back and forth
-in the front row). The choice is made on a validation set screened like the kept sets but drawn
-from seed 7 (`results/eval_mode/validation`), and shown on the kept sets as well. The bench uses
+in the front row). The choice is made on two validation sets screened like the kept sets but
+drawn from other seeds (`results/eval_mode/validation`, 50 per N from seed 7, and
+`results/eval_mode/validation8`, 150 per N from seed 8), by the total over both and all N, and
+shown on the kept sets as well. The second set was added when the retrained models put modes 0,
+2 and 3 within one episode of each other on the first (80, 80 and 79 of 150). The bench uses
 `eval_mode` = {eval_default}:
 
 {eval_table}
