@@ -334,6 +334,20 @@ for n in ("5", "10", "15"):
         target_cells.append(f"N = {n}: {got:.0f} % against the paper's {paper_success[n]} % "
                             f"({'met' if got >= paper_success[n] else 'missed'})")
 targets_line = "; ".join(target_cells) if target_cells else "not benched"
+# The planning-time targets: median per successful episode, <= 0.2 ms at N = 15 and at least 50x
+# faster than vfh_plus in the same run.
+speed_cells = []
+for n in ("5", "10", "15"):
+    h = summary["agents"].get("hybrid_sac", {}).get(n, {}).get("planning_time_ms")
+    v = summary["agents"].get("vfh_plus", {}).get(n, {}).get("planning_time_ms")
+    if h and v:
+        times = v["median"] / h["median"]
+        cell = (f"N = {n}: {h['median']:.3g} ms against vfh_plus's {v['median']:.3g} ms, "
+                f"{times:.0f}x ({'met' if times >= 50 else 'missed'} the 50x)")
+        if n == "15":
+            cell += f", {'within' if h['median'] <= 0.2 else 'over'} the 0.2 ms"
+        speed_cells.append(cell)
+speed_line = "; ".join(speed_cells) if speed_cells else "not benched"
 
 # The Python module: step overhead, VectorEnv throughput, a Python agent in Table 1.
 python_section = "Not measured (run scripts/reproduce.sh)."
@@ -538,7 +552,12 @@ validation with the models of commit d97fca7 (trained without it) and eval mode 
 Trained with it (a probe, `build/ortamp train --agent hybrid_sac --objects 10 --steps 100000
 --seed 1 --out DIR --param snap_approach_m=0.095`), N = 10's training success in the last tenth
 of 100 K steps was 52.3 % against 29.8 % for the same run with the gap alone (the table above),
-and 58 % on validation; at N = 15 4.7 % and 2 %. Tried and not kept: keeping the spot out of the
+and 58 % on validation; at N = 15 4.7 % and 2 %. The strips cost time: the snap takes
+{figure('BM_NearestClearSpot/95')} at N = 15 against {figure('BM_NearestClearSpot/0')} with the
+gap alone (`bench_micro`), and act {figure('BM_HybridSacAct/15/1')} (11.4 us at commit d97fca7),
+which puts the planning time per successful episode below the 50x of vfh_plus (above). Cutting
+the candidates to the edges' segments (still exact) made the snap no faster (9.9 us) and was not
+kept. Tried and not kept: keeping the spot out of the
 target's own way in as well (in front of the target within 0.08 or 0.11 m of its line): with the
 way-in strips and the probe models, 92 / 56 / 2 % and 92 / 50 / 2 % on validation against
 94 / 58 / 2 % without it; without the strips, on the models of commit d97fca7, 92 / 42 / 2 %
@@ -559,6 +578,7 @@ build's run with the shipped settings. The training success counts sampled
 actions (exploration); the bench's uses the
 evaluation rule below.
 Success on the kept sets, the paper's figures as the floor: {targets_line}.
+Planning time per successful episode, median: {speed_line}.
 
 {curves_table}
 
