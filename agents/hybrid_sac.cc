@@ -426,8 +426,9 @@ class HybridSac : public LearningAgent {
   }
 
   // The action with its spot snapped (snap_spot = 1) to the nearest one that keeps snap_gap_m to
-  // the objects other than the one moved; unchanged for the target, when already clear, or when
-  // no spot is (a full board).
+  // the objects other than the one moved and (snap_approach_m > 0) has a clear way in, or keeps
+  // the gap alone when no spot has both; unchanged for the target, when already clear, or when no
+  // spot keeps the gap (a full board).
   Action snapped(const Observation& obs, Action a) {
     snap_.reset();
     const double mode = *snap_spot_, gap = *snap_gap_m_, approach = *snap_approach_m_;

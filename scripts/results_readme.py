@@ -492,8 +492,10 @@ and N = 10 625 s against 1233 s, each with a second training beside it, as
 `scripts/train_models.sh` runs them. Other rounding gives other curves and models: against
 commit 4f2b87b's the kept-set success moved by 2 points for hybrid_sac and by up to 6 for dore,
 the spread of one training run. The shipped models are those of the same commands with spot
-snapping (below), which took N = 5 1219 s, N = 10 766 s and N = 15 501 s (N = 5 beside N = 10,
-then N = 15).
+snapping and its way-in strips (below); their wall times are the table's (N = 5 beside N = 10,
+then N = 15; in this run DORE's N = 10 training and builds also ran beside them for part of the
+time: with snapping alone and nothing else beside them they took N = 5 1219 s, N = 10 766 s and
+N = 15 501 s).
 N = 5's training success over the last 100 episodes first reached 90 % at
 {first_reaching("hybrid_sac", "05", 90)}.
 N = 15 stays at the paper's 100 K: continued to 200 K (`--resume --steps 200000` on a copy of its

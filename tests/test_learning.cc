@@ -355,7 +355,14 @@ TEST_F(HybridSacFiles, CycleModeTakesTheNextBestObjectInAStateMetBefore) {
     objects.insert(agent->act(a).object);
   }
   EXPECT_EQ(objects.size(), 5u) << "mode 3 did not try every object once in the state met again";
-  agent->act(a);    // every object was chosen in a: a sample, which must still be a valid action
+  // Every object was chosen in a: now a sample, which must still be a valid action.
+  const Action sampled = agent->act(a);
+  EXPECT_GE(sampled.object, 0);
+  EXPECT_LT(sampled.object, 5);
+  for (double v : {sampled.base[0], sampled.base[1], sampled.place[0], sampled.place[1]}) {
+    EXPECT_GE(v, -1.0);
+    EXPECT_LE(v, 1.0);
+  }
   agent->reset(1);  // a new episode forgets the states met
   EXPECT_EQ(agent->act(a).object, argmax_a.object) << "reset did not clear the states met";
   agent->setParam("eval_mode", 4);
