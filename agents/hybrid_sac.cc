@@ -113,16 +113,25 @@ TORCH_MODULE(Actor);
 struct PlainActor {
   struct Layer {
     int inputs = 0, outputs = 0;
-    std::vector<float> weight;  // outputs x inputs, row-major (LibTorch's Linear layout)
+    // inputs x outputs, row-major: LibTorch's Linear weight transposed, so that one input adds a
+    // contiguous column to every output. The outputs are independent, so that loop vectorises
+    // (a dot product per output is a chain of dependent adds), and an input of 0 (a ReLU that
+    // is off, about half of them) is skipped. Each output still sums w[o][i] x[i] over i in
+    // ascending order from 0 and adds its bias last, as the dot-product loop did: the same
+    // floats, bit for bit.
+    std::vector<float> weight_t;
     std::vector<float> bias;
     void apply(const std::vector<float>& x, std::vector<float>* y) const {
-      y->assign(bias.begin(), bias.end());
-      for (int o = 0; o < outputs; ++o) {
-        const float* w = weight.data() + static_cast<size_t>(o) * static_cast<size_t>(inputs);
-        float sum = 0;
-        for (int i = 0; i < inputs; ++i) sum += w[i] * x[static_cast<size_t>(i)];
-        (*y)[static_cast<size_t>(o)] += sum;
+      y->assign(static_cast<size_t>(outputs), 0.0f);
+      float* __restrict sum = y->data();
+      for (int i = 0; i < inputs; ++i) {
+        const float xi = x[static_cast<size_t>(i)];
+        if (xi == 0) continue;
+        const float* __restrict w =
+            weight_t.data() + static_cast<size_t>(i) * static_cast<size_t>(outputs);
+        for (int o = 0; o < outputs; ++o) sum[o] += w[o] * xi;
       }
+      for (int o = 0; o < outputs; ++o) sum[o] = bias[static_cast<size_t>(o)] + sum[o];
     }
   };
   std::vector<Layer> trunk;
@@ -139,7 +148,8 @@ struct PlainActor {
       const Tensor w = p[2 * k].contiguous(), b = p[2 * k + 1].contiguous();
       l.outputs = static_cast<int>(w.size(0));
       l.inputs = static_cast<int>(w.size(1));
-      l.weight.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+      const Tensor w_t = w.t().contiguous();
+      l.weight_t.assign(w_t.data_ptr<float>(), w_t.data_ptr<float>() + w_t.numel());
       l.bias.assign(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
       return l;
     };

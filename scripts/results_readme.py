@@ -95,9 +95,12 @@ micro_rows = "\n".join([
     f"{figure(step, 'ik_per_step')} | |",
     f"| steps per second, random actions, one core | "
     f"{figure('BM_EnvRandomActions/iterations:2000', 'steps_per_s')} | ≥ 400 (goal 1000) |",
-    f"| hybrid_sac act, N = 15, argmax / sample | {figure('BM_HybridSacAct/15/1')} / "
-    f"{figure('BM_HybridSacAct/15/0')} | ≤ 50 µs |",
-    f"| hybrid_sac act, N = 5, argmax | {figure('BM_HybridSacAct/5/1')} | |",
+    f"| hybrid_sac act, N = 15, argmax / sample | {figure('BM_HybridSacAct/15/1/1')} / "
+    f"{figure('BM_HybridSacAct/15/0/1')} | ≤ 50 µs |",
+    f"| hybrid_sac act, N = 15, argmax, the actor's forward alone (snap_spot 0) | "
+    f"{figure('BM_HybridSacAct/15/1/0')} | |",
+    f"| hybrid_sac act, N = 5, argmax / the forward alone | {figure('BM_HybridSacAct/5/1/1')} / "
+    f"{figure('BM_HybridSacAct/5/1/0')} | |",
     f"| hybrid_sac spot snapping, N = 15 (added to act for a relocation), circles only / with "
     f"the way-in strips (snap_approach_m 0.095 m) | {figure('BM_NearestClearSpot/0')} / "
     f"{figure('BM_NearestClearSpot/95')} | (within act's 50 µs) |",
@@ -556,7 +559,7 @@ Trained with it (a probe, `build/ortamp train --agent hybrid_sac --objects 10 --
 of 100 K steps was 52.3 % against 29.8 % for the same run with the gap alone (the table above),
 and 58 % on validation; at N = 15 4.7 % and 2 %. The strips cost time: the snap takes
 {figure('BM_NearestClearSpot/95')} at N = 15 against {figure('BM_NearestClearSpot/0')} with the
-gap alone (`bench_micro`), and act {figure('BM_HybridSacAct/15/1')} (11.4 us at commit d97fca7),
+gap alone (`bench_micro`), and act {figure('BM_HybridSacAct/15/1/1')} (11.4 us at commit d97fca7),
 which puts the planning time per successful episode below the 50x of vfh_plus (above). Cutting
 the candidates to the edges' segments (still exact) made the snap no faster (9.9 us) and was not
 kept. Tried and not kept: keeping the spot out of the

@@ -49,15 +49,46 @@ std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
                        std::clamp(wanted.y_m, box.y_min_m, box.y_max_m)};
   if (start == wanted && clear(wanted)) return wanted;
 
+  // Which candidate wins does not depend on the order they are tried in beyond ties (the first
+  // of equal distance wins, as below). So a bound first: the nearest clear radial projection
+  // onto a circle, itself a candidate tried again below, so the answer is at most that far away.
+  // A candidate, or a whole group of them (an edge's row of corners, a circle's points), that is
+  // farther than the bound or the best so far is skipped before its clear() test: the same
+  // answer, bit for bit, for a fraction of the tests (in bench_micro ~3000 candidates at N = 15
+  // with the way-in strips, most of them far away).
+  const auto radialPoints = [&](const ObjectXY& c, auto&& use) {
+    const double dx = wanted.x_m - c.x_m, dy = wanted.y_m - c.y_m, len = std::hypot(dx, dy);
+    if (len > 0) {
+      use(ObjectXY{c.x_m + radius * dx / len, c.y_m + radius * dy / len});
+    } else {  // any direction when it is the centre
+      for (const auto& [ux, uy] : {std::pair{1.0, 0.0}, {-1.0, 0.0}, {0.0, 1.0}, {0.0, -1.0}})
+        use(ObjectXY{c.x_m + radius * ux, c.y_m + radius * uy});
+    }
+  };
+  double bound_d2 = std::numeric_limits<double>::infinity();
+  for (const ObjectXY& c : others)
+    radialPoints(c, [&](const ObjectXY& p) {
+      const double d2 = squaredDistance(p, wanted);
+      if (d2 < bound_d2 && inBox(p) && clear(p)) bound_d2 = d2;
+    });
+
   std::optional<ObjectXY> best;
   double best_d2 = std::numeric_limits<double>::infinity();
+  // Farther than this, nothing can win: the bound is a clear candidate still to come, or met.
+  const auto limit = [&] { return std::min(bound_d2, best_d2); };
   const auto consider = [&](const ObjectXY& p) {
     if (!inBox(p)) return;
     const double d2 = squaredDistance(p, wanted);
-    if (d2 < best_d2 && clear(p)) {
+    if (d2 < best_d2 && d2 <= bound_d2 && clear(p)) {
       best_d2 = d2;
       best = p;
     }
+  };
+  // A lower bound on the squared distance from `wanted` to a point of circle c, less a margin
+  // for the rounding of the points computed on it.
+  const auto circleFloorD2 = [&](const ObjectXY& c) {
+    const double gap = std::abs(std::sqrt(squaredDistance(c, wanted)) - radius) - 1e-7;
+    return gap > 0 ? gap * gap : 0.0;
   };
 
   // The edges, as lines x = const and y = const: the box's and the keep-out boxes'.
@@ -69,25 +100,22 @@ std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
   // The clamped point, the projections onto the edges, and where two edges meet.
   consider(start);
   for (double x : xs) {
+    // Every candidate of this row is at least |x - wanted.x| away (the same rounding as d2's).
+    if ((x - wanted.x_m) * (x - wanted.x_m) > limit()) continue;
     consider({x, wanted.y_m});
     consider({x, start.y_m});
     for (double y : ys) consider({x, y});
   }
   for (double y : ys) {
+    if ((y - wanted.y_m) * (y - wanted.y_m) > limit()) continue;
     consider({wanted.x_m, y});
     consider({start.x_m, y});
   }
 
   for (size_t i = 0; i < others.size(); ++i) {
     const ObjectXY& c = others[i];
-    // The radial projection of `wanted` onto the circle (any direction when it is the centre).
-    const double dx = wanted.x_m - c.x_m, dy = wanted.y_m - c.y_m, len = std::hypot(dx, dy);
-    if (len > 0) {
-      consider({c.x_m + radius * dx / len, c.y_m + radius * dy / len});
-    } else {
-      for (const auto& [ux, uy] : {std::pair{1.0, 0.0}, {-1.0, 0.0}, {0.0, 1.0}, {0.0, -1.0}})
-        consider({c.x_m + radius * ux, c.y_m + radius * uy});
-    }
+    if (circleFloorD2(c) > limit()) continue;  // every candidate below lies on this circle
+    radialPoints(c, consider);
     // Where the circle crosses the edges.
     for (double x : xs) {
       const double h2 = radius * radius - (x - c.x_m) * (x - c.x_m);

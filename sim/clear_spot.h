@@ -22,8 +22,9 @@ struct SpotBox {
 // are allowed); `wanted` itself when it already is; nullopt when no point of the box is (a full
 // board). Exact: the nearest free point is `wanted`, a projection onto one circle of radius
 // min_distance_m or one edge (of `box` or a keep-out box), or a vertex where two of those meet,
-// and every such candidate is tried (O((n + k)^3) for n others and k keep-out boxes; in
-// bench_micro's BM_NearestClearSpot about 2 us for 14 others alone, about 10 us with a box each).
+// and every such candidate is tried, farther ones skipped once a nearer clear one bounds the
+// answer (O((n + k)^3) for n others and k keep-out boxes at worst; in bench_micro's
+// BM_NearestClearSpot about 1 us for 14 others alone, about 8 us with a box each).
 // Throws UserError when min_distance_m is negative or not finite, or a box is empty.
 std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
                                          const ObjectXY& wanted, double min_distance_m,

@@ -202,20 +202,26 @@ void timeUpdates(benchmark::State& state, const std::string& name, int n,
 }
 
 // hybrid_sac's act: one actor forward on a 2N state (weights as initialised: the cost does not
-// depend on their values). Arg 0: N; arg 1: eval_mode (1 argmax, 0 sample).
+// depend on their values), and the snap of its spot when the object chosen is not the target.
+// Arg 0: N; arg 1: eval_mode (1 argmax, 0 sample); arg 2: snap_spot (1 shipped, 0 the forward
+// alone).
 void BM_HybridSacAct(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   std::unique_ptr<ortamp::Agent> agent =
-      initializedAgent("hybrid_sac", n, {{"eval_mode", static_cast<double>(state.range(1))}});
+      initializedAgent("hybrid_sac", n,
+                       {{"eval_mode", static_cast<double>(state.range(1))},
+                        {"snap_spot", static_cast<double>(state.range(2))}});
   ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
   const ortamp::Observation obs = env.reset(3);
   agent->reset(1);
   for (auto _ : state) benchmark::DoNotOptimize(agent->act(obs));
 }
 BENCHMARK(BM_HybridSacAct)
-    ->Args({15, 1})
-    ->Args({15, 0})
-    ->Args({5, 1})
+    ->Args({15, 1, 1})
+    ->Args({15, 0, 1})
+    ->Args({15, 1, 0})
+    ->Args({5, 1, 1})
+    ->Args({5, 1, 0})
     ->Unit(benchmark::kMicrosecond);
 
 // hybrid_sac's spot snapping (snap_spot = 1) at N = 15: the nearest spot clear of the 14 objects
