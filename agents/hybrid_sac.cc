@@ -39,12 +39,19 @@
 // function of (s, a_c), so Q(s, a_c) and the actor's reparameterised gradient stay those of the
 // policy's own actions.
 //
+// Curriculum over N (startFrom, `ortamp train --init-from`): the networks of a smaller N are
+// embedded so that they act on the target and the nearest obstacles as they did, the farther
+// obstacles neither seen nor chosen. The shipped N = 15 model is the N = 5 model embedded so;
+// fine-tuning it at N = 15 lost its success (results/README.md). actor_delay holds the actor
+// while the critics of such a run learn.
+//
 // The defaults live in agents/hybrid_sac.json, the same for every N as in the paper; `--param`
 // overrides any of them.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -182,6 +189,9 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(replay_capacity, "transitions the replay buffer keeps");
     ORTAMP_HSAC_PARAM(learning_starts, "uniform random steps before the first update");
     ORTAMP_HSAC_PARAM(updates_per_step, "gradient steps per environment step");
+    ORTAMP_HSAC_PARAM(actor_delay,
+                      "first updates in which only the critics learn (for --init-from: the "
+                      "model's actor, fresh critics)");
     ORTAMP_HSAC_PARAM(alpha_d_init, "initial discrete temperature alpha_d");
     ORTAMP_HSAC_PARAM(alpha_c_init, "initial continuous temperature alpha_c");
     ORTAMP_HSAC_PARAM(autotune_alpha_d, "1: tune alpha_d toward its target entropy; 0: fixed");
@@ -257,6 +267,53 @@ class HybridSac : public LearningAgent {
     last_ = LearnStats{};
   }
 
+  // A curriculum over N (`ortamp train --init-from`): the networks of a model or checkpoint for
+  // N_s <= N, embedded so that they act and value on the target and the N_s - 1 nearest
+  // obstacles as they did. The first layers' weights for the states of the farther obstacles
+  // are 0. Their logits sit 10 below the source's lowest bias (0 weights), so they are chosen
+  // last. A checkpoint brings its critics too (a model file holds the actor alone, and the
+  // critics then start fresh): a farther obstacle is valued as the farthest one the source saw,
+  // less kUnseenObjectCost, so the actor is not drawn to actions the critics never saw taken.
+  // The hidden sizes must match; temperatures and optimizers start afresh.
+  void startFrom(const std::string& path) override {
+    assert(num_objects_ > 0 && "startFrom follows initialize");
+    torch::serialize::InputArchive a;
+    const FileHeader h = learning::openArchiveOfAnyKind(a, path, {"", kAgentName, 0});
+    std::string text;
+    learning::readOrFail(path, [&] { text = learning::readString(a, "params"); });
+    const nlohmann::json params = nlohmann::json::parse(text, nullptr, false);
+    for (const auto& [key, mine] : {std::pair<const char*, double>{"hidden_units", *hidden_units_},
+                                    {"hidden_layers", *hidden_layers_}}) {
+      if (!params.is_object() || !params.contains(key) || !params[key].is_number())
+        throw UserError(path + ": not a usable file of this agent (no " + key + ")");
+      if (params[key].get<double>() != mine)
+        throw UserError(path + ": learned with " + key + " = " + params[key].dump() +
+                        ", this run has " + nlohmann::json(mine).dump() +
+                        " (--init-from needs the same layer sizes)");
+    }
+    const int from_n = h.num_objects;
+    if (from_n < 1 || from_n > num_objects_)
+      throw UserError(path + ": a " + h.kind + " for N = " + std::to_string(from_n) +
+                      " cannot start a run for N = " + std::to_string(num_objects_) +
+                      " (--init-from needs N at most the run's)");
+    const int hidden = positiveInt(*hidden_units_, "hidden_units");
+    const int layers = positiveInt(*hidden_layers_, "hidden_layers");
+    Actor actor(2 * from_n, from_n, hidden, layers, *log_std_min_, *log_std_max_);
+    learning::loadModule(*actor, a, "actor", path);
+    embed(*actor, from_n, actor_.ptr().get(), "trunk.0.weight", "logits.", Unseen::kLast);
+    if (h.kind == "checkpoint") {
+      for (const auto& [key, mine] : {std::pair{"q1", q1_}, {"q2", q2_}}) {
+        learning::Mlp q(2 * from_n + kContinuous, hidden, layers, from_n);
+        learning::loadModule(*q, a, key, path);
+        embed(*q, from_n, mine.ptr().get(), "net.0.weight",
+              "net." + std::to_string(2 * layers) + ".", Unseen::kAsTheFarthest);
+      }
+      learning::hardUpdate(*q1_target_, *q1_);
+      learning::hardUpdate(*q2_target_, *q2_);
+    }
+    plain_stale_ = true;
+  }
+
   void remember(const Observation& obs, const Action& a, double reward, const Observation& next,
                 bool terminal) override {
     // The actor's own spot when explore() snapped this one.
@@ -270,6 +327,8 @@ class HybridSac : public LearningAgent {
 
   LearnStats learn() override {
     const int batch = positiveInt(*batch_size_, "batch_size");
+    if (!(*actor_delay_ >= 0 && *actor_delay_ == std::floor(*actor_delay_)))
+      throw UserError("hybrid_sac: actor_delay must be a whole number of updates, at least 0");
     if (env_steps_ < static_cast<int64_t>(*learning_starts_) || replay_.size() < batch) {
       return current();
     }
@@ -372,6 +431,49 @@ class HybridSac : public LearningAgent {
  private:
   static int positiveInt(double v, const char* what) {
     return learning::positiveInt(v, kAgentName, what);
+  }
+
+  // What an embedded output head gives the objects the source did not see (startFrom).
+  enum class Unseen { kLast, kAsTheFarthest };
+  // In reward units: one relocation (the scene's reward_relocation is -1).
+  static constexpr float kUnseenObjectCost = 1.0f;
+
+  // Copies `from` (networks for N_s objects) into `to` (the same layers for num_objects_): the
+  // input layer `first` takes the 2 N_s state columns, then the rest of its inputs (the critics'
+  // a_c) after all 2N; the output layer `head` (weight and bias) the N_s outputs, then for the
+  // others either 0 weights and a bias 10 below the lowest (kLast) or the last output's
+  // weights less kUnseenObjectCost (kAsTheFarthest).
+  void embed(const torch::nn::Module& from, int from_n, torch::nn::Module* to,
+             const std::string& first, const std::string& head, Unseen unseen) const {
+    torch::NoGradGuard no_grad;
+    const auto source = from.named_parameters();
+    const int64_t n_s = from_n, n = num_objects_, s_s = 2 * n_s, s = 2 * n;
+    for (auto& [name, t] : to->named_parameters().pairs()) {
+      const Tensor& w = source[name];
+      if (name == first) {
+        t.zero_();
+        t.narrow(1, 0, s_s).copy_(w.narrow(1, 0, s_s));
+        t.narrow(1, s, w.size(1) - s_s).copy_(w.narrow(1, s_s, w.size(1) - s_s));
+      } else if (name == head + "weight" || name == head + "bias") {
+        const bool bias = name == head + "bias";
+        t.narrow(0, 0, n_s).copy_(w);
+        if (n == n_s) continue;
+        Tensor rest = t.narrow(0, n_s, n - n_s);
+        if (unseen == Unseen::kLast) {
+          if (bias) {
+            rest.fill_(w.min().item<float>() - 10.0f);
+          } else {
+            rest.zero_();
+          }
+        } else {
+          rest.copy_(w.narrow(0, n_s - 1, 1).expand_as(rest));
+          if (bias) rest.sub_(kUnseenObjectCost);
+        }
+      } else {
+        assert(w.sizes() == t.sizes() && "only the input and output layers depend on N");
+        t.copy_(w);
+      }
+    }
   }
 
   void requireNetworks(const char* what) const {
@@ -609,6 +711,13 @@ class HybridSac : public LearningAgent {
     critic_loss.backward();
     critic_opt_->step();
 
+    // A run started from a model (--init-from) has fresh critics: for the first actor_delay updates
+    // only they learn, on the model's own policy, before their gradients may move it.
+    if (updates_ < static_cast<int64_t>(*actor_delay_)) {
+      finishUpdate(critic_loss, 0.0);
+      return;
+    }
+
     // ---- actor: the exact expectation over a_d, a reparameterised a_c ----
     const ActorImpl::Out now = actor_->forward(s);
     const Tensor log_pi_d = torch::log_softmax(now.logits, -1);
@@ -643,22 +752,27 @@ class HybridSac : public LearningAgent {
     }
 
     plain_stale_ = true;
+    finishUpdate(critic_loss, actor_loss.item<double>());
+  }
+
+  // Polyak-averages the target critics and records the update.
+  void finishUpdate(const Tensor& critic_loss, double actor_loss) {
     learning::polyakUpdate(*q1_target_, *q1_, *tau_);
     learning::polyakUpdate(*q2_target_, *q2_, *tau_);
     ++updates_;
     last_.updated = true;
     last_.critic_loss = critic_loss.item<double>();
-    last_.actor_loss = actor_loss.item<double>();
+    last_.actor_loss = actor_loss;
     last_.alpha_d = std::exp(log_alpha_d_.item<double>());
     last_.alpha_c = std::exp(log_alpha_c_.item<double>());
   }
 
   // Settings (pointers into the parameter table, which declareParam keeps stable).
   double *hidden_units_, *hidden_layers_, *gamma_, *tau_, *lr_actor_, *lr_critic_, *lr_alpha_,
-      *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *alpha_d_init_,
-      *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_, *target_entropy_d_ratio_,
-      *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_, *snap_spot_, *snap_gap_m_,
-      *snap_approach_m_;
+      *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *actor_delay_,
+      *alpha_d_init_, *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_,
+      *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_,
+      *snap_spot_, *snap_gap_m_, *snap_approach_m_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};

@@ -289,6 +289,33 @@ def rules_table(rows, key_columns, label):
     return "\n".join(lines)
 
 
+# The curriculum over N (scripts/eval_curriculum.sh): hybrid_sac's smaller-N actors embedded for
+# N = 10 and 15, against the shipped model of that N, on both validation sets.
+curriculum_table = "Not measured yet."
+curriculum_path = os.path.join(root, "curriculum", "summary.csv")
+if os.path.exists(curriculum_path):
+    with open(curriculum_path, newline="") as f:
+        cr = list(csv.DictReader(f))
+    sets = (("val", "validation, seed 7"), ("val8", "validation, seed 8"))
+    got = {(r["set"], r["source"], r["N"]): r for r in cr}
+    lines = ["| model | " + " | ".join(f"{name} N={n}" if n == "10" else f"N={n}"
+                                         for _, name in sets for n in ("10", "15")) +
+             " | both sets, N = 10 | both sets, N = 15 |", "|" + "---|" * 7]
+    for source in sorted({r["source"] for r in cr}, key=lambda v: (v == "shipped", v)):
+        label = ("the shipped model of that N" if source == "shipped"
+                 else f"the N = {int(source[1:])} model embedded (`--steps 0 --init-from`)")
+        cells, totals = [], []
+        for st, _ in sets:
+            for n in ("10", "15"):
+                r = got.get((st, source, n))
+                cells.append(f"{100 * float(r['success_rate']):.0f} %" if r else "")
+        for n in ("10", "15"):
+            rs = [got[(st, source, n)] for st, _ in sets if (st, source, n) in got]
+            totals.append(f"{sum(int(r['successes']) for r in rs)} of "
+                          f"{sum(int(r['episodes']) for r in rs)}" if rs else "")
+        lines.append(f"| {label} | " + " | ".join(cells + totals) + " |")
+    curriculum_table = "\n".join(lines)
+
 eval_table = "Not measured yet."
 eval_path = os.path.join(root, "eval_mode", "summary.csv")
 if os.path.exists(eval_path):

@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # Trains the shipped models of a learned agent (results/models/AGENT/nNN/: hybrid_sac or dore)
 # with the paper's step counts (Fig. 5: 40 K, 60 K and 100 K steps for N = 5, 10, 15), except
-# hybrid_sac's N = 5 and N = 10, which run 250 K and 150 K (their success was still rising at the
+# hybrid_sac's N = 5 and N = 10, which run 250 K and 300 K (their success was still rising at the
 # paper's counts; results/README.md), and the agent's one hyperparameter file (agents/AGENT.json).
 # Each folder keeps the exact command (command.txt), the progress lines (train.log), the
 # per-episode log (train_log.csv), the curves (curves.png) and the model. The checkpoints stay
 # beside them but are not committed (they hold the replay buffer).
-# hybrid_sac runs N = 5 on one core and N = 10 then N = 15 on the other (20 to 30 minutes on 2
-# cores, each training with a second one beside it; the times are in results/README.md).
+# hybrid_sac runs N = 5 on one core and N = 10 on the other (about 40 minutes on 2 cores, each
+# training with a second one beside it; the times are in results/README.md). Its N = 15 is a
+# curriculum over N: the N = 5 model's actor embedded for N = 15 (`--init-from`, `--steps 0`),
+# acting on the target and the 4 nearest obstacles as at N = 5. On both validation sets it beat
+# the model trained at N = 15 and every fine-tuning of it tried (scripts/eval_curriculum.sh,
+# results/README.md).
 # dore runs a curriculum, one after another (about 10 minutes on one core): its
 # networks are fully convolutional, so N = 10 starts from the N = 5 model (`--init-from`), with
 # epsilon from 0.5 instead of 1 since the starting Q-values already know the board, and N = 15 is
@@ -15,7 +19,8 @@
 # from 0.2, from 0.05 with a quarter of the learning rate; 100 K steps each) took its validation
 # success to 0 (results/README.md).
 #   scripts/train_models.sh [AGENT] [N ...]   (default hybrid_sac, every N; dore's N = 10 and 15
-#                                             start from the N = 5 and 10 models in results/)
+#                                             start from the N = 5 and 10 models in results/,
+#                                             hybrid_sac's N = 15 from its N = 5 model there)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 agent="${1:-hybrid_sac}"
@@ -55,9 +60,10 @@ case "$agent" in
     train 15 0 --init-from "$(dir_of 10)/model.pt"
     ;;
   hybrid_sac)
-    { train 10 150000 && train 15 100000; } &
+    train 10 300000 &
     pid=$!
     train 5 250000
+    train 15 0 --init-from "$(dir_of 5)/model.pt"
     wait "$pid"
     ;;
 esac

@@ -551,7 +551,7 @@ TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
       {"train --agent hybrid_sac --objects 5 --steps 10 --seed 1 --out BROKEN",
        "is a file, not a folder"},
       {"train --agent hybrid_sac --objects 5 --steps 10 --seed 1 --init-from BROKEN --out OUT",
-       "hybrid_sac cannot start from a saved model"},
+       "broken.json: not a model or checkpoint file of ORTAMP-Bench"},
       {"train --agent dore --objects 5 --steps 10 --seed 1 --init-from DIR/none.pt --out OUT",
        "none.pt: no such file"},
       {"train --agent dore --objects 5 --steps 0 --seed 1 --out OUT", "0 only with --init-from"},

@@ -282,8 +282,7 @@ TEST(DoreTraining, AModelOfOneNStartsARunOfAnother) {
   expectUserError([&] { fresh->startFrom(dir + "/none.pt"); }, "no such file");
   auto sac = testing_support::makeLearned("hybrid_sac");
   sac->initialize(3, 1);
-  expectUserError([&] { sac->startFrom(dir + "/n03.pt"); },
-                  "hybrid_sac cannot start from a saved model");
+  expectUserError([&] { sac->startFrom(dir + "/n03.pt"); }, "of agent 'dore', not of 'hybrid_sac'");
   sac->save(dir + "/sac.pt");
   expectUserError([&] { fresh->startFrom(dir + "/sac.pt"); }, "not of 'dore'");
 

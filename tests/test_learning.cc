@@ -403,6 +403,136 @@ TEST_F(HybridSacFiles, DamagedMissingAndForeignFilesAreRefusedWithOneLine) {
   EXPECT_EQ(fresh->numObjects(), 0);
 }
 
+// A curriculum over N: a model for N = 3 starts a run for N = 5 acting as it did on the target and
+// the two nearest obstacles (the farther two are neither seen nor chosen). A model for a larger
+// N, other layer sizes, another agent's file and a missing one are refused with one line.
+TEST_F(HybridSacFiles, AModelOfASmallerNStartsARunActingAsItDid) {
+  auto source = makeLearned("hybrid_sac");
+  source->setParam("snap_spot", 0);
+  source->setParam("eval_mode", 1);
+  source->initialize(3, 7);
+  source->save(dir_ + "/n03.pt");
+  auto started = makeLearned("hybrid_sac");
+  started->setParam("snap_spot", 0);
+  started->setParam("eval_mode", 1);
+  started->initialize(5, 1);
+  started->startFrom(dir_ + "/n03.pt");
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    const Observation o5 = observe5(seed);
+    Observation o3 = o5;
+    o3.state.resize(6);
+    o3.ids.resize(3);
+    o3.positions.resize(3);
+    source->reset(seed);
+    started->reset(seed);
+    const Action a = source->act(o3), b = started->act(o5);
+    EXPECT_EQ(a.object, b.object) << seed;
+    for (size_t i = 0; i < 2; ++i) {
+      EXPECT_NEAR(a.base[i], b.base[i], 1e-6) << seed;
+      EXPECT_NEAR(a.place[i], b.place[i], 1e-6) << seed;
+    }
+  }
+  // Without it the run's own seed decides: another first action somewhere.
+  auto fresh = makeLearned("hybrid_sac");
+  fresh->setParam("snap_spot", 0);
+  fresh->setParam("eval_mode", 1);
+  fresh->initialize(5, 1);
+  fresh->reset(1);
+  started->reset(1);
+  EXPECT_NE(fresh->act(observe5(1)).place, started->act(observe5(1)).place);
+
+  auto small = makeLearned("hybrid_sac");
+  small->initialize(3, 1);
+  started->save(dir_ + "/n05.pt");
+  expectUserError([&] { small->startFrom(dir_ + "/n05.pt"); },
+                  "a model for N = 5 cannot start a run for N = 3");
+  auto wide = makeLearned("hybrid_sac");
+  wide->setParam("hidden_units", 32);
+  wide->initialize(5, 1);
+  expectUserError([&] { wide->startFrom(dir_ + "/n03.pt"); }, "learned with hidden_units = 128");
+  expectUserError([&] { fresh->startFrom(dir_ + "/none.pt"); }, "no such file");
+  {
+    torch::serialize::OutputArchive a;
+    learning::writeHeader(a, {"model", "dore", 3});
+    learning::saveArchiveAtomically(a, dir_ + "/dore.pt");
+  }
+  expectUserError([&] { fresh->startFrom(dir_ + "/dore.pt"); },
+                  "of agent 'dore', not of 'hybrid_sac'");
+}
+
+// From a checkpoint the critics come too: on a state whose farther obstacles are anywhere, the
+// embedded critic gives the source's values for the objects the source saw (its a_c inputs
+// after all 2N states), and for the others the farthest seen one's value less one relocation.
+TEST_F(HybridSacFiles, ACheckpointOfASmallerNBringsItsCritics) {
+  auto source = makeLearned("hybrid_sac");
+  source->initialize(3, 7);
+  source->saveCheckpoint(dir_ + "/c03.pt", "{}");
+  auto started = makeLearned("hybrid_sac");
+  started->initialize(5, 1);
+  started->startFrom(dir_ + "/c03.pt");
+  started->saveCheckpoint(dir_ + "/c05.pt", "{}");
+  const auto critic = [&](const std::string& path, int n, const std::string& key) {
+    torch::serialize::InputArchive a;
+    learning::openArchive(a, path, {"checkpoint", "hybrid_sac", n});
+    learning::Mlp q(2 * n + 4, 128, 2, n);
+    learning::loadModule(*q, a, key, path);
+    return q;
+  };
+  torch::manual_seed(3);
+  const torch::Tensor s5 = torch::rand({8, 10}), a_c = torch::rand({8, 4}) * 2 - 1;
+  const torch::Tensor s3 = s5.narrow(1, 0, 6);
+  for (const std::string key : {"q1", "q2", "q1_target", "q2_target"}) {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor q3 =
+        critic(dir_ + "/c03.pt", 3, key.substr(0, 2))->forward(torch::cat({s3, a_c}, 1));
+    const torch::Tensor q5 = critic(dir_ + "/c05.pt", 5, key)->forward(torch::cat({s5, a_c}, 1));
+    EXPECT_TRUE(torch::allclose(q5.narrow(1, 0, 3), q3, 1e-5, 1e-5)) << key;
+    for (int k : {3, 4})
+      EXPECT_TRUE(torch::allclose(q5.select(1, k), q3.select(1, 2) - 1.0, 1e-5, 1e-5)) << key;
+  }
+  // Its actor acts as the source's did, as from a model file.
+  started->setParam("snap_spot", 0);
+  source->setParam("snap_spot", 0);
+  Observation o3 = observe5(4);
+  const Observation o5 = o3;
+  o3.state.resize(6);
+  o3.ids.resize(3);
+  o3.positions.resize(3);
+  EXPECT_EQ(source->act(o3).place, started->act(o5).place);
+}
+
+// actor_delay: for its first updates only the critics learn (the actor's weights, so the model
+// file, do not change); after them the actor does. Not a whole number of updates is refused.
+TEST_F(HybridSacFiles, ActorDelayHoldsTheActorWhileTheCriticsLearn) {
+  const auto modelAfter = [&](double delay, int updates) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("learning_starts", 0);
+    agent->setParam("batch_size", 8);
+    agent->setParam("actor_delay", delay);
+    agent->initialize(5, 3);
+    const Observation o = observe5(2);
+    for (int i = 0; i < 50; ++i) agent->remember(o, agent->explore(o), -1.0, o, false);
+    for (int u = 0; u < updates; ++u) {
+      const LearnStats stats = agent->learn();
+      EXPECT_TRUE(stats.updated);
+      if (u < delay) {
+        EXPECT_EQ(stats.actor_loss, 0.0);
+      }
+    }
+    agent->save(dir_ + "/delay.pt");
+    return readAll(dir_ + "/delay.pt");
+  };
+  const std::string before = modelAfter(5, 0);
+  EXPECT_EQ(modelAfter(5, 5), before);
+  EXPECT_NE(modelAfter(5, 6), before);
+  for (double bad : {-1.0, 2.5}) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("actor_delay", bad);
+    agent->initialize(5, 3);
+    expectUserError([&] { agent->learn(); }, "actor_delay must be a whole number");
+  }
+}
+
 // ---- the training loop ----
 
 class Training : public ::testing::Test {

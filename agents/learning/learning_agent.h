@@ -3,8 +3,8 @@
 //
 //   initialize(N, seed)   fresh networks for N objects, seeded (before the first step);
 //   startFrom(model)      after initialize: take the networks of a saved model as the starting
-//                         weights (`ortamp train --init-from`, a curriculum over N); an agent whose
-//                         networks' sizes depend on N refuses, and so does the default;
+//                         weights (`ortamp train --init-from`, a curriculum over N): dore's as they
+//                         are, hybrid_sac's embedded from a smaller N; the default refuses;
 //   explore(obs)          the action to take while training (sampled, or uniform before learning
 //                         starts);
 //   remember(...)         one transition into the agent's replay buffer;
@@ -45,8 +45,7 @@ class LearningAgent : public Agent {
   virtual void initialize(int num_objects, uint64_t seed) = 0;
   // Throws UserError (one line naming the file) for a model this agent cannot start from.
   virtual void startFrom(const std::string& model_path) {
-    throw UserError(name() + " cannot start from a saved model (--init-from " + model_path +
-                    "): only agents whose networks do not depend on N can (dore)");
+    throw UserError(name() + " cannot start from a saved model (--init-from " + model_path + ")");
   }
   virtual int numObjects() const = 0;  // 0 before initialize or load
   virtual Action explore(const Observation& observation) = 0;

@@ -228,6 +228,17 @@ uint64_t fnv1a(const std::string& bytes) {
 
 FileHeader openArchive(torch::serialize::InputArchive& archive, const std::string& path,
                        const FileHeader& expect) {
+  const FileHeader h = openArchiveOfAnyKind(archive, path, expect);
+  if (h.kind != expect.kind)
+    throw UserError(path + ": a " + h.kind + " file where a " + expect.kind + " is expected" +
+                    (expect.kind == "model" ? " (give the model.pt beside it)" : ""));
+  return h;
+}
+
+FileHeader openArchiveOfAnyKind(torch::serialize::InputArchive& archive, const std::string& path,
+                                const FileHeader& expect_any_kind) {
+  FileHeader expect = expect_any_kind;
+  if (expect.kind.empty()) expect.kind = "model or checkpoint";  // for the messages
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UserError(path + ": no such file (or not readable)");
   std::string first;
@@ -260,9 +271,6 @@ FileHeader openArchive(torch::serialize::InputArchive& archive, const std::strin
     if (n.size() != 1) throw c10::Error({__func__, __FILE__, __LINE__}, "bad num_objects");
     h.num_objects = static_cast<int>(n[0]);
   });
-  if (h.kind != expect.kind)
-    throw UserError(path + ": a " + h.kind + " file where a " + expect.kind + " is expected" +
-                    (expect.kind == "model" ? " (give the model.pt beside it)" : ""));
   if (h.agent != expect.agent)
     throw UserError(path + ": a " + h.kind + " of agent '" + h.agent + "', not of '" +
                     expect.agent + "'");

@@ -78,6 +78,10 @@ void writeHeader(torch::serialize::OutputArchive& archive, const FileHeader& hea
 // `expect.num_objects` 0 accepts any N. Returns the header read.
 FileHeader openArchive(torch::serialize::InputArchive& archive, const std::string& path,
                        const FileHeader& expect);
+// As openArchive for a reader that takes a model or a checkpoint: `expect.kind` is not checked
+// (the header says which it is).
+FileHeader openArchiveOfAnyKind(torch::serialize::InputArchive& archive, const std::string& path,
+                                const FileHeader& expect);
 // Writes the line and the archive to a temp file beside `path`, then renames it over `path`.
 void saveArchiveAtomically(torch::serialize::OutputArchive& archive, const std::string& path);
 
