@@ -206,16 +206,9 @@ class Dore : public LearningAgent {
     learning::openArchive(a, path, {"model", kAgentName, 0});
     std::string text;
     learning::readOrFail(path, [&] { text = learning::readString(a, "params"); });
-    const nlohmann::json params = nlohmann::json::parse(text, nullptr, false);
-    for (const auto& [key, value] :
-         {std::pair<const char*, double>{"cell_m", *cell_m_}, {"conv_channels", *conv_channels_}}) {
-      if (!params.is_object() || !params.contains(key) || !params[key].is_number())
-        throw UserError(path + ": not a usable file of this agent (no " + key + ")");
-      if (params[key].get<double>() != value)
-        throw UserError(path + ": learned with " + key + " = " + params[key].dump() +
-                        ", this run has " + nlohmann::json(value).dump() +
-                        " (--init-from needs the same grid and layer sizes)");
-    }
+    learning::requireSameParams(text, path,
+                                {{"cell_m", *cell_m_}, {"conv_channels", *conv_channels_}},
+                                "grid and layer sizes");
     learning::loadModule(*q_object_, a, "q_object", path);
     learning::loadModule(*q_place_, a, "q_place", path);
     learning::hardUpdate(*q_object_target_, *q_object_);

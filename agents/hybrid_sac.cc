@@ -281,16 +281,9 @@ class HybridSac : public LearningAgent {
     const FileHeader h = learning::openArchiveOfAnyKind(a, path, {"", kAgentName, 0});
     std::string text;
     learning::readOrFail(path, [&] { text = learning::readString(a, "params"); });
-    const nlohmann::json params = nlohmann::json::parse(text, nullptr, false);
-    for (const auto& [key, mine] : {std::pair<const char*, double>{"hidden_units", *hidden_units_},
-                                    {"hidden_layers", *hidden_layers_}}) {
-      if (!params.is_object() || !params.contains(key) || !params[key].is_number())
-        throw UserError(path + ": not a usable file of this agent (no " + key + ")");
-      if (params[key].get<double>() != mine)
-        throw UserError(path + ": learned with " + key + " = " + params[key].dump() +
-                        ", this run has " + nlohmann::json(mine).dump() +
-                        " (--init-from needs the same layer sizes)");
-    }
+    learning::requireSameParams(
+        text, path, {{"hidden_units", *hidden_units_}, {"hidden_layers", *hidden_layers_}},
+        "layer sizes");
     const int from_n = h.num_objects;
     if (from_n < 1 || from_n > num_objects_)
       throw UserError(path + ": a " + h.kind + " for N = " + std::to_string(from_n) +

@@ -70,17 +70,19 @@ $ortamp play --instance tests/data/one_blocker_instance.json --actions tests/dat
 mv results/play/one_blocker_steps.jsonl.tmp results/play/one_blocker_steps.jsonl
 
 if [ "$retrain" = 1 ]; then
-  echo "== training the hybrid_sac models (20 to 30 minutes on 2 cores)" >&2
+  echo "== training the hybrid_sac models (about 40 minutes on 2 cores)" >&2
   scripts/train_models.sh hybrid_sac
-  echo "== training the dore models (about 10 minutes on one core)" >&2
+  echo "== training the dore models (about 5 minutes on one core)" >&2
   scripts/train_models.sh dore
 fi
 echo "== bench: Table 1 and Table 2 (a few minutes on 2 cores)" >&2
 $ortamp bench --agents hybrid_sac,dore,vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 \
   --jobs "${ORTAMP_JOBS:-$(nproc)}" --overwrite --out results/bench
 
-echo "== hybrid_sac at evaluation time: sample, argmax, argmax with resampling" >&2
+echo "== the learned agents at evaluation time: hybrid_sac's modes, dore's rules" >&2
 scripts/eval_modes.sh
+echo "== a curriculum over N: the smaller-N models at N = 10 and 15" >&2
+scripts/eval_curriculum.sh
 
 echo "== one episode as pictures" >&2
 $ortamp render-episode --agent vfh_plus --instance bench/instances/n05.json --index 2 --out results/episode

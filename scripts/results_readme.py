@@ -289,21 +289,24 @@ def rules_table(rows, key_columns, label):
     return "\n".join(lines)
 
 
-# The curriculum over N (scripts/eval_curriculum.sh): hybrid_sac's smaller-N actors embedded for
-# N = 10 and 15, against the shipped model of that N, on both validation sets.
-curriculum_table = "Not measured yet."
-curriculum_path = os.path.join(root, "curriculum", "summary.csv")
-if os.path.exists(curriculum_path):
-    with open(curriculum_path, newline="") as f:
-        cr = list(csv.DictReader(f))
+# The curriculum over N (scripts/eval_curriculum.sh): each learned agent's smaller-N models used
+# for N = 10 and 15 as they are (hybrid_sac's actor embedded), against the shipped model of that
+# N, on both validation sets.
+def curriculum_table(agent):
+    path = os.path.join(root, "curriculum", "summary.csv")
+    if not os.path.exists(path):
+        return "Not measured yet."
+    with open(path, newline="") as f:
+        cr = [r for r in csv.DictReader(f) if r["agent"] == agent]
     sets = (("val", "validation, seed 7"), ("val8", "validation, seed 8"))
     got = {(r["set"], r["source"], r["N"]): r for r in cr}
+    how = "embedded" if agent == "hybrid_sac" else "as it is"
     lines = ["| model | " + " | ".join(f"{name} N={n}" if n == "10" else f"N={n}"
                                          for _, name in sets for n in ("10", "15")) +
              " | both sets, N = 10 | both sets, N = 15 |", "|" + "---|" * 7]
     for source in sorted({r["source"] for r in cr}, key=lambda v: (v == "shipped", v)):
         label = ("the shipped model of that N" if source == "shipped"
-                 else f"the N = {int(source[1:])} model embedded (`--steps 0 --init-from`)")
+                 else f"the shipped N = {int(source[1:])} model, {how} (`--steps 0 --init-from`)")
         cells, totals = [], []
         for st, _ in sets:
             for n in ("10", "15"):
@@ -314,7 +317,8 @@ if os.path.exists(curriculum_path):
             totals.append(f"{sum(int(r['successes']) for r in rs)} of "
                           f"{sum(int(r['episodes']) for r in rs)}" if rs else "")
         lines.append(f"| {label} | " + " | ".join(cells + totals) + " |")
-    curriculum_table = "\n".join(lines)
+    return "\n".join(lines)
+
 
 eval_table = "Not measured yet."
 eval_path = os.path.join(root, "eval_mode", "summary.csv")
@@ -512,8 +516,9 @@ episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:
 The step counts are the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps), except
 N = 5 and N = 10, whose training success was still rising at the paper's counts (the models
 shipped at commit 7894300: N = 5 at 61 % in the last tenth of its 40 K steps; N = 10 by
-tenths of its 60 K steps 0, 0.3, 1.8, 1.5, 2.8, 5.4, 4.8, 4.6, 4.3, 6.7 %). The same commands
-with more steps, on the validation set (`build/ortamp bench --agents hybrid_sac --instances
+tenths of its 60 K steps 0, 0.3, 1.8, 1.5, 2.8, 5.4, 4.8, 4.6, 4.3, 6.7 %), and N = 15, which is
+not trained at all: it is the N = 5 model embedded (below, "A curriculum over N"). The same
+commands with more steps, on the validation set (`build/ortamp bench --agents hybrid_sac --instances
 results/eval_mode/validation --models DIR …`), with the build of commit 4f2b87b: N = 5 60 % at
 40 K, 78 % at 100 K, 88 % at 250 K; N = 10 8 % at 60 K, 20 % at 150 K, where its training success
 levels off at about 10 % from 100 K. That build let ATLAS answer LibTorch's matrix products (the
@@ -521,19 +526,19 @@ link order, `CMakeLists.txt`); with OpenBLAS the same commands took N = 5 1103 s
 and N = 10 625 s against 1233 s, each with a second training beside it, as
 `scripts/train_models.sh` runs them. Other rounding gives other curves and models: against
 commit 4f2b87b's the kept-set success moved by 2 points for hybrid_sac and by up to 6 for dore,
-the spread of one training run. The shipped models are those of the same commands with spot
-snapping and its way-in strips (below); their wall times are the table's (N = 5 beside N = 10,
-then N = 15; in this run DORE's N = 10 training and builds also ran beside them for part of the
-time: with snapping alone and nothing else beside them they took N = 5 1219 s, N = 10 766 s and
-N = 15 501 s).
-N = 5's training success over the last 100 episodes first reached 90 % at
+the spread of one training run. N = 10 runs 300 K steps since this commit's models: the model
+shipped at commit 9c36937 (150 K steps) continued to 300 K (`--resume --steps 300000` on a copy
+of its folder, which repeats an uninterrupted run bit for bit) scored 66 % and 67 % on the two
+validation sets (below) against 60 % and 63 % at 150 K, its training success per 20 K steps
+58-60 % from 140 K. The shipped N = 10 model is the 300 K command run afresh. N = 5's model is
+the one of commit 9c36937 (the same command; the table's wall time is that run's, with N = 10's
+training beside it). N = 5's training success over the last 100 episodes first reached 90 % at
 {first_reaching("hybrid_sac", "05", 90)}.
-N = 15 stays at the paper's 100 K: continued to 200 K (`--resume --steps 200000` on a copy of its
-folder, commit 4f2b87b's build, before spot snapping) it succeeded in 4 of its 6670 episodes
-after 100 K. With snapping (the gap alone), continued on copies of the folders shipped at
-commit d97fca7 (`--resume`, which repeats an uninterrupted run bit for bit), neither gained on
-validation in eval mode 2: N = 10 to 300 K steps 44 % against that 150 K model's 42 % (its training success per 20 K steps levels off at
-37-40 % from 140 K), N = 15 to 200 K steps 0 % against 2 % (1 % over its last 100 episodes).
+Before the curriculum, N = 15 trained at the paper's 100 K steps (the model shipped at commit
+9c36937) and reached 4-5 % training success per 10 K steps, 2 % and 6 % on the validation sets.
+Continued to 200 K (`--resume --steps 200000` on a copy of its folder, commit 4f2b87b's build,
+before spot snapping) it succeeded in 4 of its 6670 episodes after 100 K; with snapping (the gap
+alone, commit d97fca7), 0 % on validation against 2 %.
 
 **Spot snapping** (`snap_spot` = 1, `snap_gap_m` = 0.03 m, `sim/clear_spot.h`). Of the 476 steps
 the previous N = 10 model (no snapping) took on the validation set (`eval_mode/val_mode2/` at
@@ -586,9 +591,18 @@ Trained with it (a probe, `build/ortamp train --agent hybrid_sac --objects 10 --
 of 100 K steps was 52.3 % against 29.8 % for the same run with the gap alone (the table above),
 and 58 % on validation; at N = 15 4.7 % and 2 %. The strips cost time: the snap takes
 {figure('BM_NearestClearSpot/95')} at N = 15 against {figure('BM_NearestClearSpot/0')} with the
-gap alone (`bench_micro`), and act {figure('BM_HybridSacAct/15/1/1')} (11.4 us at commit d97fca7),
-which puts the planning time per successful episode below the 50x of vfh_plus (above). Cutting
-the candidates to the edges' segments (still exact) made the snap no faster (9.9 us) and was not
+gap alone (`bench_micro`). With them act took 21.2 us at N = 15 at commit 9c36937 (11.4 us
+before them), and the planning time per successful episode fell to 32x vfh_plus's at N = 5.
+Two changes since, each giving the same actions bit for bit, made act
+{figure('BM_HybridSacAct/15/1/1')} at N = 15 and {figure('BM_HybridSacAct/5/1/1')} at N = 5
+(14.4 us before): the plain actor's layers add each input's column to every output instead of
+one dot product per output (the outputs are independent, so the loop vectorises, and a ReLU
+that is off is skipped; the forward alone now takes {figure('BM_HybridSacAct/15/1/0')} at
+N = 15, 13 us before), and the snap skips every candidate farther than a clear radial projection
+or the best so far before testing it (1.72 us and 9.5 us before). Checked on 200 K random boards
+against the previous snap (none differs) and on validation seed 8 with the shipped models of
+commit 9c36937 (all 450 episodes the same: outcomes, attempts, failure causes). Cutting the
+candidates to the edges' segments (still exact) made the snap no faster (9.9 us) and was not
 kept. Tried and not kept: keeping the spot out of the
 target's own way in as well (in front of the target within 0.08 or 0.11 m of its line): with the
 way-in strips and the probe models, 92 / 56 / 2 % and 92 / 50 / 2 % on validation against
@@ -627,6 +641,37 @@ shown on the kept sets as well. The second set was added when the retrained mode
 
 {eval_table}
 
+**A curriculum over N** (`scripts/eval_curriculum.sh`). The state lists the obstacles nearest
+first, so a model for a smaller N_s can act at N: `ortamp train --steps 0 --init-from` embeds
+its networks (`startFrom` in `agents/hybrid_sac.cc`). The first layer's weights for the states of
+the N − N_s farther obstacles are 0 and their logits sit 10 below the source's lowest bias, so
+the embedded actor acts on the target and the N_s − 1 nearest obstacles exactly as the source did
+(tested) and chooses a farther obstacle last; the snap still keeps every spot clear of all N
+objects. The model trained at N = 15 scored 2 % and 6 % on the two validation sets (above; the
+model of commit 9c36937, `results/eval_mode` at commit c11eaf5). Embedded, the smaller models do
+better there, the N = 5 model best, so the shipped N = 15 model is the N = 5 model embedded
+(`scripts/train_models.sh`); the "shipped" row at N = 15 is that model, at N = 10 the model
+trained at N = 10:
+
+{curriculum_table('hybrid_sac')}
+
+Fine-tuning the embedded N = 5 model at N = 15 lost what it had. Probes (`build/ortamp train
+--agent hybrid_sac --objects 15 --steps 60000 --seed 1 --init-from
+results/models/hybrid_sac/n05/FILE --out DIR --param …`), each with a training success over the
+last 100 episodes of 23-24 % while its actor was still held or not yet learning, and falling once
+it learned:
+- from `model.pt` (the actor; fresh critics), the temperatures tuned, `actor_delay=5000`: 2 % at
+  44 K steps, α_d rising from 0.05 to 0.58 toward its target entropy 0.5 · log 15 (stopped);
+- from `model.pt`, the temperatures fixed (α_d 0.01, α_c 0.03), `lr_actor=0.0001`,
+  `actor_delay=10000`: 8-10 % from 12 K to 47 K steps (stopped);
+- from `checkpoint.pt` (its critics embedded as well: a farther obstacle valued as the farthest
+  one seen, less one relocation), temperatures fixed at 0.01 and 0.03, `actor_delay=2000`: 3 % at
+  6.5 K steps with the default `lr_actor` (stopped); with `lr_actor=0.0001` 14 % at 60 K steps
+  and 14 % and 11 % on the two validation sets, against 20 % and 25 % for the embedded model as
+  it is;
+- from `checkpoint.pt` with the temperatures fixed at the N = 5 run's final values (α_d 0.95,
+  α_c 0.037): 2 % (stopped at 35 K steps).
+
 
 ## DORE, the grid-map DQN planner — `results/models/dore/`
 
@@ -637,22 +682,23 @@ of the object to move (the target's cell: grasp it), the second the cell it goes
 with target networks, epsilon-greedy over the valid cells, invalid objects and cells masked; the
 base stays at its nominal pose (DORE plans no base motion). Its hyperparameters are
 `agents/dore.json`, the same for every N; it was trained by the same loop as hybrid SAC
-(`ortamp train --agent dore`, `scripts/train_models.sh dore`), with the paper's step counts for
-N = 5 and 10, as a curriculum over N: the networks are fully convolutional, so their weights do
-not depend on N, and the N = 10 run starts from the N = 5 model (`--init-from`, epsilon from 0.5
-instead of 1; the replay, the optimizers and the schedule start afresh). The N = 15 model is the
-N = 10 model as it is (`--steps 0`). Every fine-tuning at N = 15 tried (`build/ortamp train
+(`ortamp train --agent dore`, `scripts/train_models.sh dore`). It trains at N = 5 with the
+paper's 40 K steps; its networks are fully convolutional, so their weights do not depend on N, and
+the N = 10 and N = 15 models are the N = 5 model as it is (`--steps 0 --init-from`). That was
+chosen on both validation sets (`scripts/eval_curriculum.sh`; the "shipped" row is that model
+too):
+
+{curriculum_table('dore')}
+
+The model fine-tuned at N = 10 from it (60 K steps, epsilon from 0.5 instead of 1, the replay,
+optimizers and schedule afresh: the model shipped at commit 9c36937) scored 42 % and 35 % there
+(`results/eval_mode` at commit c11eaf5, both rules on), and as the N = 15 model 2 % and 4 %.
+Every fine-tuning at N = 15 tried before (`build/ortamp train
 --agent dore --objects 15 --steps 100000 --seed 1 --init-from results/models/dore/n10/model.pt
 --out DIR` with `--param eps_start=0.5`, with `eps_start=0.2`, and with `eps_start=0.05
---param lr=0.0001`) ended with 0 % on both validation sets: `results/eval_mode/validation`
-(seed 7) and 50 instances at N = 15 from seed 8 (`build/ortamp instances --objects 15 --count
-50 --seed 8 --queries 1500 --episode-seeds 1 --out DIR`); those runs used commit 4f2b87b's
-build (ATLAS, see above). The shipped N = 10 model as it is scores 4 % and 8 % there (vfh_plus:
-0 % and 6 %). The N = 15 training drifts toward relocating without end: its training success
-fell from about 3 % in the first tenth to 0-1 %. At N = 10 the curriculum neither clearly helps
-nor harms: on the seed-7 set and a second one (`build/ortamp instances --objects 10 --count 50
---seed 8 --queries 1 --out DIR`) the shipped N = 10 model scores 30 % and 26 %, the N = 5 model
-as it is 40 % and 24 %, vfh_plus 36 % and 24 % (56 and 64 of 100 against vfh_plus's 60). The
+--param lr=0.0001`, commit 4f2b87b's build) ended with 0 % on validation: the N = 15 training
+drifts toward relocating without end (its training success fell from about 3 % in the first
+tenth to 0-1 %). The
 placement cells keep 0.03 m to every other object (`placement_gap_m`), room for the open fingers
 beside a neighbour: with 0.01 m most failed placements were the gripper's retreat hitting one.
 

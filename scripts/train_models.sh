@@ -12,15 +12,13 @@
 # acting on the target and the 4 nearest obstacles as at N = 5. On both validation sets it beat
 # the model trained at N = 15 and every fine-tuning of it tried (scripts/eval_curriculum.sh,
 # results/README.md).
-# dore runs a curriculum, one after another (about 10 minutes on one core): its
-# networks are fully convolutional, so N = 10 starts from the N = 5 model (`--init-from`), with
-# epsilon from 0.5 instead of 1 since the starting Q-values already know the board, and N = 15 is
-# the N = 10 model as it is (`--steps 0`): every fine-tuning at N = 15 tried (epsilon from 0.5,
-# from 0.2, from 0.05 with a quarter of the learning rate; 100 K steps each) took its validation
-# success to 0 (results/README.md).
-#   scripts/train_models.sh [AGENT] [N ...]   (default hybrid_sac, every N; dore's N = 10 and 15
-#                                             start from the N = 5 and 10 models in results/,
-#                                             hybrid_sac's N = 15 from its N = 5 model there)
+# dore trains at N = 5 (about 5 minutes on one core); its networks are fully convolutional, so
+# its N = 10 and N = 15 models are the N = 5 model as it is (`--steps 0 --init-from`). On both
+# validation sets that beat the model fine-tuned at N = 10 from it (60 K steps, epsilon from 0.5)
+# and every fine-tuning at N = 15 tried (scripts/eval_curriculum.sh, results/README.md).
+#   scripts/train_models.sh [AGENT] [N ...]   (default hybrid_sac, every N; N = 10 and 15 of
+#                                             dore, and N = 15 of hybrid_sac, start from the
+#                                             agent's N = 5 model in results/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 agent="${1:-hybrid_sac}"
@@ -56,8 +54,8 @@ train() {
 case "$agent" in
   dore)
     train 5 40000
-    train 10 60000 --init-from "$(dir_of 5)/model.pt" --param eps_start=0.5
-    train 15 0 --init-from "$(dir_of 10)/model.pt"
+    train 10 0 --init-from "$(dir_of 5)/model.pt"
+    train 15 0 --init-from "$(dir_of 5)/model.pt"
     ;;
   hybrid_sac)
     train 10 300000 &

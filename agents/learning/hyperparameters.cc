@@ -61,6 +61,20 @@ void paramsFromJson(Agent& agent, const std::string& text, const std::string& pa
              "': written by an older version; resume it with that version or start afresh");
 }
 
+void requireSameParams(const std::string& text, const std::string& path,
+                       const std::vector<std::pair<std::string, double>>& same,
+                       const std::string& what) {
+  const nlohmann::json params = nlohmann::json::parse(text, nullptr, false);
+  for (const auto& [key, mine] : same) {
+    if (!params.is_object() || !params.contains(key) || !params[key].is_number())
+      throw UserError(path + ": not a usable file of this agent (no " + key + ")");
+    if (params[key].get<double>() != mine)
+      throw UserError(path + ": learned with " + key + " = " + params[key].dump() +
+                      ", this run has " + nlohmann::json(mine).dump() +
+                      " (--init-from needs the same " + what + ")");
+  }
+}
+
 int positiveInt(double value, const std::string& agent, const std::string& what) {
   if (!(value >= 1) || value != std::floor(value) || value > 1e9)
     throw UserError(agent + ": " + what + " must be a positive integer");

@@ -9,6 +9,8 @@
 
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "agents/agent.h"
 
@@ -33,6 +35,13 @@ enum class MissingParams {
 void paramsFromJson(Agent& agent, const std::string& text, const std::string& path,
                     const std::set<std::string>& keep = {},
                     MissingParams missing = MissingParams::kKeepCurrent);
+
+// For a run started from a saved file (--init-from): each setting in `same` must have the value
+// the file was learned with (its stored parameters, `text`). UserError naming `path` and the
+// setting otherwise, ending with "(--init-from needs the same <what>)".
+void requireSameParams(const std::string& text, const std::string& path,
+                       const std::vector<std::pair<std::string, double>>& same,
+                       const std::string& what);
 
 // A setting that must be a positive integer (sizes, counts); UserError naming agent and setting.
 int positiveInt(double value, const std::string& agent, const std::string& what);
