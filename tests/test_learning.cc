@@ -533,6 +533,30 @@ TEST_F(HybridSacFiles, ActorDelayHoldsTheActorWhileTheCriticsLearn) {
   }
 }
 
+// The same through each agent's loadCheckpoint: a checkpoint file whose stored parameters lack
+// one of the agent's (as one written before that parameter existed) is refused naming it, and
+// no model is left to act with.
+TEST_F(HybridSacFiles, ACheckpointWrittenBeforeAParameterExistedIsRefused) {
+  for (const auto& [name, lacking] :
+       {std::pair<std::string, std::string>{"hybrid_sac", "actor_delay"}, {"dore", "corridor_m"}}) {
+    auto agent = makeLearned(name);
+    agent->initialize(3, 1);
+    nlohmann::json params = nlohmann::json::parse(learning::paramsToJson(*agent));
+    ASSERT_TRUE(params.contains(lacking)) << name;
+    params.erase(lacking);
+    torch::serialize::OutputArchive a;
+    learning::writeHeader(a, {"checkpoint", name, 3});
+    learning::writeString(a, "params", params.dump());
+    learning::writeString(a, "loop", "{}");
+    const std::string path = dir_ + "/old_" + name + ".pt";
+    learning::saveArchiveAtomically(a, path);
+    auto fresh = makeLearned(name);
+    expectUserError([&] { fresh->loadCheckpoint(path); },
+                    "it has no parameter '" + lacking + "': written by an older version");
+    EXPECT_EQ(fresh->numObjects(), 0) << name;
+  }
+}
+
 // ---- the training loop ----
 
 class Training : public ::testing::Test {
