@@ -434,8 +434,8 @@ class HybridSac : public LearningAgent {
   // Copies `from` (networks for N_s objects) into `to` (the same layers for num_objects_): the
   // input layer `first` takes the 2 N_s state columns, then the rest of its inputs (the critics'
   // a_c) after all 2N; the output layer `head` (weight and bias) the N_s outputs, then for the
-  // others either 0 weights and a bias 10 below the lowest (kLast) or the last output's
-  // weights less kUnseenObjectCost (kAsTheFarthest).
+  // others either 0 weights and a bias 10 below the lowest (kLast) or the last output's weights
+  // and its bias less kUnseenObjectCost (kAsTheFarthest).
   void embed(const torch::nn::Module& from, int from_n, torch::nn::Module* to,
              const std::string& first, const std::string& head, Unseen unseen) const {
     torch::NoGradGuard no_grad;

@@ -3,20 +3,16 @@
 # smaller N used for N = 10 or 15 as it is (`ortamp train --steps 0 --init-from`): dore's
 # networks do not depend on N; hybrid_sac's actor is embedded so that it acts on the target and
 # the nearest obstacles as at its own N. Against the shipped model of that N (whatever it was
-# made from: train_run.json says). Scored on the two validation sets of scripts/eval_modes.sh
-# (the same commands and seeds: 50 per N from seed 7, 150 per N from seed 8), never on
+# made from: train_run.json says). Scored on the two validation sets (scripts/validation_sets.sh,
+# the same as eval_modes.sh's: 50 per N from seed 7, 150 per N from seed 8), never on
 # bench/instances.
 # Writes results/curriculum/{validation/, validation8/, AGENT_from_nSS/, val_*/, val8_*/,
 # summary.csv}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ortamp=build/ortamp
 out=results/curriculum
-mkdir -p "$out"
-# Progress goes to a log; on a failure the log is shown and the script stops.
-run() { "$@" 2> "$out/stderr.log" || { cat "$out/stderr.log" >&2; exit 1; }; }
-run $ortamp instances --objects 10,15 --count 50 --seed 7 --queries 1 --out "$out/validation"
-run $ortamp instances --objects 10,15 --count 150 --seed 8 --queries 1 --out "$out/validation8"
+source scripts/validation_sets.sh
+validation_sets 10,15
 csv="$out/summary.csv.tmp"
 echo "set,agent,source,N,successes,episodes,success_rate" > "$csv"
 # score AGENT MODELS_DIR SOURCE N: bench AGENT's model for N in MODELS_DIR on both sets.

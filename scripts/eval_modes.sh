@@ -6,20 +6,16 @@
 #   dore, mask_revisits 0: greedy, a failed choice masked; 1: every choice made in a state met
 #   earlier masked; each with corridor_m 0 (no corridor) and 0.11 m (placements kept out of the
 #   target's way in).
-# The choice is made on two validation sets (screened like the kept sets, drawn from other seeds:
-# 50 per N from seed 7 and 150 per N from seed 8; certificates are not needed here, hence
-# --queries 1), and shown on the kept sets too.
+# The choice is made on the two validation sets of scripts/validation_sets.sh (screened like the
+# kept sets, drawn from other seeds: 50 per N from seed 7 and 150 per N from seed 8), and shown
+# on the kept sets too.
 # Writes results/eval_mode/{validation/, validation8/, val_*/, val8_*/, kept_*/, summary.csv,
 # dore_summary.csv}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ortamp=build/ortamp
 out=results/eval_mode
-mkdir -p "$out"
-# Progress goes to a log; on a failure the log is shown and the script stops.
-run() { "$@" 2> "$out/stderr.log" || { cat "$out/stderr.log" >&2; exit 1; }; }
-run $ortamp instances --objects 5,10,15 --count 50 --seed 7 --queries 1 --out "$out/validation"
-run $ortamp instances --objects 5,10,15 --count 150 --seed 8 --queries 1 --out "$out/validation8"
+source scripts/validation_sets.sh
+validation_sets 5,10,15
 # measure AGENT NAME CSV_PREFIX PARAM...: bench AGENT on both sets with the given --param values
 # into $out/{val,kept}_NAME, appending "set,CSV_PREFIX,N,successes,episodes,success_rate" rows.
 measure() {

@@ -658,8 +658,8 @@ trained at N = 10:
 Fine-tuning the embedded N = 5 model at N = 15 lost what it had. Probes (`build/ortamp train
 --agent hybrid_sac --objects 15 --steps 60000 --seed 1 --init-from
 results/models/hybrid_sac/n05/FILE --out DIR --param …`), each with a training success over the
-last 100 episodes of 23-24 % while its actor was still held or not yet learning, and falling once
-it learned:
+last 100 episodes of 20-24 % in its first 3-4 K steps (before its actor learned), and falling
+once it learned:
 - from `model.pt` (the actor; fresh critics), the temperatures tuned, `actor_delay=5000`: 2 % at
   44 K steps, α_d rising from 0.05 to 0.58 toward its target entropy 0.5 · log 15 (stopped);
 - from `model.pt`, the temperatures fixed (α_d 0.01, α_c 0.03), `lr_actor=0.0001`,
