@@ -49,7 +49,10 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "agents/dore_grid.h"
 #include "agents/learning/hyperparameters.h"
@@ -98,6 +101,138 @@ class GridQNetImpl : public nn::Module {
   nn::Linear global_{nullptr};
 };
 TORCH_MODULE(GridQNet);
+
+// GridQNet's forward without LibTorch, for act: on a 4 x 9 grid LibTorch's per-call overhead was
+// most of act's time. Cells are stored cell-major (all channels of one cell together) and each
+// weight transposed, so every layer adds one input's weight column to all outputs of a cell (a
+// loop that vectorises) and skips inputs that are 0. The sums run in another order than
+// LibTorch's, so the values agree to rounding (tests/test_dore.cc), not bit for bit.
+class PlainGridQNet {
+ public:
+  static PlainGridQNet from(GridQNet& net) {
+    PlainGridQNet p;
+    const auto param = [&](const std::string& name) {
+      const Tensor t = net->named_parameters()[name].detach().contiguous();
+      return std::vector<float>(t.data_ptr<float>(), t.data_ptr<float>() + t.numel());
+    };
+    const auto sizes = net->named_parameters()["conv1.weight"].sizes();
+    p.channels_ = static_cast<int>(sizes[0]);
+    p.in_channels_ = static_cast<int>(sizes[1]);
+    p.conv1_ = Conv3x3(param("conv1.weight"), param("conv1.bias"), p.in_channels_, p.channels_);
+    p.conv2_ = Conv3x3(param("conv2.weight"), param("conv2.bias"), p.channels_, p.channels_);
+    p.summary_w_ = transposed(param("summary.weight"), p.channels_, 2 * p.channels_);
+    p.summary_b_ = param("summary.bias");
+    p.head1_w_ = transposed(param("head1.weight"), p.channels_, 2 * p.channels_);
+    p.head1_b_ = param("head1.bias");
+    p.head2_w_ = param("head2.weight");
+    p.head2_b_ = param("head2.bias")[0];
+    return p;
+  }
+
+  // The Q-value of each cell of an image laid out as LibTorch's [channels, rows, cols].
+  void forward(const float* image, int rows, int cols, std::vector<float>* q) {
+    const int cells = rows * cols, c = channels_;
+    x_.resize(static_cast<size_t>(cells * in_channels_));
+    for (int i = 0; i < in_channels_; ++i)
+      for (int k = 0; k < cells; ++k)
+        x_[static_cast<size_t>(k * in_channels_ + i)] = image[i * cells + k];
+    conv1_.apply(x_, rows, cols, &h1_);
+    conv2_.apply(h1_, rows, cols, &h2_);
+    // The summary: mean and max of each channel over the cells, a linear layer, ReLU.
+    std::vector<float> pooled(static_cast<size_t>(2 * c), 0.f);
+    for (int o = 0; o < c; ++o) pooled[static_cast<size_t>(c + o)] = h2_[static_cast<size_t>(o)];
+    for (int k = 0; k < cells; ++k)
+      for (int o = 0; o < c; ++o) {
+        const float v = h2_[static_cast<size_t>(k * c + o)];
+        pooled[static_cast<size_t>(o)] += v;
+        float& m = pooled[static_cast<size_t>(c + o)];
+        m = v > m ? v : m;
+      }
+    for (int o = 0; o < c; ++o) pooled[static_cast<size_t>(o)] /= static_cast<float>(cells);
+    std::vector<float> summary(summary_b_);
+    addColumns(summary_w_.data(), pooled.data(), 2 * c, c, summary.data());
+    for (float& v : summary) v = v > 0 ? v : 0;
+    // head1 on [h, summary] per cell: the summary's part is the same for every cell.
+    std::vector<float> shared(head1_b_);
+    addColumns(&head1_w_[static_cast<size_t>(c * c)], summary.data(), c, c, shared.data());
+    q->resize(static_cast<size_t>(cells));
+    std::vector<float> hidden(static_cast<size_t>(c));
+    for (int k = 0; k < cells; ++k) {
+      hidden = shared;
+      addColumns(head1_w_.data(), &h2_[static_cast<size_t>(k * c)], c, c, hidden.data());
+      float v = head2_b_;
+      for (int o = 0; o < c; ++o)
+        v += head2_w_[static_cast<size_t>(o)] * (hidden[o] > 0 ? hidden[o] : 0);
+      (*q)[static_cast<size_t>(k)] = v;
+    }
+  }
+
+ private:
+  // weight [rows_out, cols_in] (LibTorch's) -> [cols_in, rows_out].
+  static std::vector<float> transposed(const std::vector<float>& w, int out, int in) {
+    std::vector<float> t(w.size());
+    for (int o = 0; o < out; ++o)
+      for (int i = 0; i < in; ++i)
+        t[static_cast<size_t>(i * out + o)] = w[static_cast<size_t>(o * in + i)];
+    return t;
+  }
+  // y[0..out) += sum_i x[i] * wt[i][0..out), skipping x[i] = 0.
+  static void addColumns(const float* wt, const float* x, int in, int out, float* y) {
+    for (int i = 0; i < in; ++i) {
+      const float xi = x[i];
+      if (xi == 0) continue;
+      const float* w = wt + static_cast<size_t>(i * out);
+      for (int o = 0; o < out; ++o) y[o] += xi * w[o];
+    }
+  }
+
+  // A 3 x 3 convolution with padding 1 and a ReLU, on cell-major data.
+  struct Conv3x3 {
+    Conv3x3() = default;
+    Conv3x3(const std::vector<float>& w, std::vector<float> bias, int in, int out)
+        : in_(in), out_(out), bias_(std::move(bias)), wt_(w.size()) {
+      // [out][in][ky][kx] -> [ky * 3 + kx][in][out]
+      for (int o = 0; o < out; ++o)
+        for (int i = 0; i < in; ++i)
+          for (int k = 0; k < 9; ++k)
+            wt_[static_cast<size_t>((k * in + i) * out + o)] =
+                w[static_cast<size_t>((o * in + i) * 9 + k)];
+    }
+    void apply(const std::vector<float>& x, int rows, int cols, std::vector<float>* y) const {
+      y->resize(static_cast<size_t>(rows * cols * out_));
+      for (int r = 0; r < rows; ++r)
+        for (int col = 0; col < cols; ++col) {
+          float* acc = &(*y)[static_cast<size_t>((r * cols + col) * out_)];
+          std::copy(bias_.begin(), bias_.end(), acc);
+          for (int ky = 0; ky < 3; ++ky) {
+            const int rr = r + ky - 1;
+            if (rr < 0 || rr >= rows) continue;
+            for (int kx = 0; kx < 3; ++kx) {
+              const int cc = col + kx - 1;
+              if (cc < 0 || cc >= cols) continue;
+              const float* src = &x[static_cast<size_t>((rr * cols + cc) * in_)];
+              const float* w = &wt_[static_cast<size_t>((ky * 3 + kx) * in_ * out_)];
+              for (int i = 0; i < in_; ++i) {
+                const float s = src[i];
+                if (s == 0) continue;
+                const float* wi = w + i * out_;
+                for (int o = 0; o < out_; ++o) acc[o] += s * wi[o];
+              }
+            }
+          }
+          for (int o = 0; o < out_; ++o) acc[o] = acc[o] > 0 ? acc[o] : 0;  // ReLU
+        }
+    }
+    int in_ = 0, out_ = 0;
+    std::vector<float> bias_, wt_;
+  };
+
+  int channels_ = 0, in_channels_ = 0;
+  Conv3x3 conv1_, conv2_;
+  std::vector<float> summary_w_, summary_b_, head1_w_, head1_b_, head2_w_;
+  float head2_b_ = 0;
+  std::vector<float> x_, h1_, h2_;
+};
 
 // One decision of the two networks: the cell of the object (c1, and its state index) and the
 // cell it goes to (c2; -1 for the target's grasp).
@@ -176,13 +311,14 @@ class Dore : public LearningAgent {
     if (rule == 0 && obs.state != last_state_) chosen_in_.clear();
     last_state_ = obs.state;
     std::vector<Choice>& tried = chosen_in_[obs.state];
-    tried.push_back(choose(obs, g, 0.0, act_rng_, tried));
+    if (plain_stale_) refreshPlain();
+    tried.push_back(choose(obs, g, 0.0, act_rng_, tried, true));
     return actionOf(obs, g, tried.back());
   }
 
   Action explore(const Observation& obs) override {
     const dore::Grid g = gridFor(obs);
-    return actionOf(obs, g, choose(obs, g, epsilon(), train_rng_, {}));
+    return actionOf(obs, g, choose(obs, g, epsilon(), train_rng_, {}, false));
   }
 
   // ---- learning ----
@@ -211,6 +347,7 @@ class Dore : public LearningAgent {
                                 "grid and layer sizes");
     learning::loadModule(*q_object_, a, "q_object", path);
     learning::loadModule(*q_place_, a, "q_place", path);
+    plain_stale_ = true;
     learning::hardUpdate(*q_object_target_, *q_object_);
     learning::hardUpdate(*q_place_target_, *q_place_);
   }
@@ -268,6 +405,7 @@ class Dore : public LearningAgent {
     num_objects_ = 0;
     learning::loadModule(*q_object_, a, "q_object", path);
     learning::loadModule(*q_place_, a, "q_place", path);
+    refreshPlain();  // here, so the bench's first act pays nothing extra
     num_objects_ = h.num_objects;
   }
 
@@ -348,11 +486,48 @@ class Dore : public LearningAgent {
   }
 
   // Q-values of one image through `net` (no graph), into `out`.
-  void qValues(GridQNet& net, const dore::Grid& g, const std::vector<ObjectXY>& objects, int chosen,
-               std::vector<float>* out) {
+  // Copies the weights for act, then checks an invariant on a probe image: the plain forward is
+  // LibTorch's, to rounding.
+  void refreshPlain() {
+    plain_object_ = PlainGridQNet::from(q_object_);
+    plain_place_ = PlainGridQNet::from(q_place_);
+    plain_stale_ = false;
+    const int rows = 4, cols = 9;
+    for (const bool placement : {false, true}) {
+      const int channels = dore::imageChannels(placement);
+      std::vector<float> probe(static_cast<size_t>(channels * rows * cols));
+      for (size_t k = 0; k < probe.size(); ++k)
+        probe[k] = k % 3 == 0 ? 0.f : static_cast<float>(std::sin(1.0 + static_cast<double>(k)));
+      std::vector<float> mine;
+      (placement ? plain_place_ : plain_object_).forward(probe.data(), rows, cols, &mine);
+      torch::InferenceMode no_autograd;
+      const Tensor q =
+          (placement ? q_place_ : q_object_)
+              ->forward(torch::from_blob(probe.data(), {1, channels, rows, cols}, torch::kFloat32))
+              .contiguous();
+      double worst = 0, scale = 1;
+      for (int k = 0; k < rows * cols; ++k) {
+        const double theirs = static_cast<double>(q.data_ptr<float>()[k]);
+        worst =
+            std::max(worst, std::abs(theirs - static_cast<double>(mine[static_cast<size_t>(k)])));
+        scale = std::max(scale, std::abs(theirs));
+      }
+      if (!(worst < 1e-4 * scale))
+        throw std::logic_error("dore: the plain network differs from LibTorch's by " +
+                               std::to_string(worst) + " (a bug)");
+    }
+  }
+
+  // With `plain`, through that copy of it (act) instead of LibTorch (training).
+  void qValues(GridQNet& net, PlainGridQNet* plain, const dore::Grid& g,
+               const std::vector<ObjectXY>& objects, int chosen, std::vector<float>* out) {
     const int channels = dore::imageChannels(chosen >= 0);
     image_.resize(static_cast<size_t>(channels * g.cells()));
     dore::drawImage(g, objects, chosen, image_.data());
+    if (plain) {
+      plain->forward(image_.data(), g.rows, g.cols, out);
+      return;
+    }
     torch::InferenceMode no_autograd;
     const Tensor q = net->forward(torch::from_blob(image_.data(), {1, channels, g.rows, g.cols},
                                                    torch::kFloat32))
@@ -360,15 +535,16 @@ class Dore : public LearningAgent {
     out->assign(q.data_ptr<float>(), q.data_ptr<float>() + g.cells());
   }
 
-  // Network 1 then network 2, epsilon-greedy over the valid cells, skipping `tried` choices.
+  // Network 1 then network 2, epsilon-greedy over the valid cells, skipping `tried` choices;
+  // `plain`: through the plain copies of the networks (act).
   Choice choose(const Observation& obs, const dore::Grid& g, double eps, std::mt19937_64& rng,
-                const std::vector<Choice>& tried) {
+                const std::vector<Choice>& tried, bool plain) {
     const std::vector<ObjectXY>& objects = obs.positions;
     std::vector<char> objects_ok = dore::objectMask(g, objects);
     for (const Choice& t : tried)
       if (t.place_cell < 0) objects_ok[static_cast<size_t>(t.object_cell)] = 0;
     const bool greedy1 = !(unitInterval(rng) < eps);
-    if (greedy1) qValues(q_object_, g, objects, -1, &q1_);
+    if (greedy1) qValues(q_object_, plain ? &plain_object_ : nullptr, g, objects, -1, &q1_);
     while (true) {
       Choice c;
       c.object_cell =
@@ -387,7 +563,8 @@ class Dore : public LearningAgent {
       const bool greedy2 = !(unitInterval(rng) < eps);
       // Network 2 only where it has a cell to choose (its forward pass is most of act's time).
       const bool any_place = std::find(places_ok.begin(), places_ok.end(), 1) != places_ok.end();
-      if (greedy2 && any_place) qValues(q_place_, g, objects, c.object, &q2_);
+      if (greedy2 && any_place)
+        qValues(q_place_, plain ? &plain_place_ : nullptr, g, objects, c.object, &q2_);
       c.place_cell = greedy2 ? maskedArgmax(q2_.data(), places_ok) : uniformAllowed(places_ok, rng);
       if (c.place_cell >= 0) return c;
       objects_ok[static_cast<size_t>(c.object_cell)] = 0;  // nowhere to put it: another object
@@ -409,6 +586,7 @@ class Dore : public LearningAgent {
 
   // Fresh networks and optimizers for N objects.
   void build(int num_objects) {
+    plain_stale_ = true;
     const int channels = positiveInt(*conv_channels_, "conv_channels");
     if (!(*cell_m_ > 0)) throw UserError("dore: cell_m must be positive");
     num_objects_ = num_objects;
@@ -429,6 +607,7 @@ class Dore : public LearningAgent {
   }
 
   void update(int batch_size) {
+    plain_stale_ = true;
     const dore::Grid& g = grid_;
     replay_.sample(batch_size, train_rng_, &batch_);
     const int64_t b = batch_size, plane = g.cells();
@@ -529,7 +708,9 @@ class Dore : public LearningAgent {
   // met (with mask_revisits = 0 only in the last one).
   std::vector<float> last_state_;
   std::map<std::vector<float>, std::vector<Choice>> chosen_in_;
-  std::vector<float> image_, q1_, q2_;  // act's buffers, reused
+  std::vector<float> image_, q1_, q2_;        // act's buffers, reused
+  PlainGridQNet plain_object_, plain_place_;  // act's copies of q_object_ and q_place_
+  bool plain_stale_ = true;                   // the networks changed since the copies were made
   std::vector<float> images_, next_images_, place_images_, next_mask_, has_place_;
   std::vector<int64_t> place_cells_;
 };

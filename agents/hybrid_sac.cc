@@ -55,6 +55,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <numeric>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -64,6 +65,7 @@
 #include "agents/learning/learning_agent.h"
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
+#include "agents/obstacle_order.h"
 #include "sim/clear_spot.h"
 #include "sim/errors.h"
 #include "sim/observation_view.h"
@@ -208,6 +210,11 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(snap_approach_m,
                       "no object in front of a snapped spot within this distance of its line, m "
                       "(0: any)");
+    ORTAMP_HSAC_PARAM(snap_wall_m,
+                      "a snapped spot stays this far from the side walls, m (0: the place bounds)");
+    ORTAMP_HSAC_PARAM(obstacle_order,
+                      "the order the networks see the obstacles in: 0 the environment's numbering "
+                      "(by distance to the robot), 1 by distance to the target's way in");
 #undef ORTAMP_HSAC_PARAM
     learning::refuseUnknownKeys(*this, file, path);
     learning::useOneTorchThread();
@@ -228,18 +235,20 @@ class HybridSac : public LearningAgent {
     requireModelFor(obs);
     const int mode = static_cast<int>(*eval_mode_);
     if (mode < 0 || mode > 3) throw UserError("hybrid_sac: eval_mode must be 0, 1, 2 or 3");
+    const std::vector<float>& state = viewOf(obs, &view_, &view_state_);
     if (mode == 3) {
       // In a state met before (after a failure, or a cycle of successes), the best object not yet
-      // chosen in it; a sample once every object was.
+      // chosen in it; a sample once every object was. (The view is a function of the state, so
+      // its indices can be kept by state.)
       std::vector<int>& chosen = chosen_in_[obs.state];
-      Action a = plainAction(obs, static_cast<int>(chosen.size()) >= num_objects_, &chosen);
+      Action a = plainAction(state, static_cast<int>(chosen.size()) >= num_objects_, &chosen);
       chosen.push_back(a.object);
-      return snapped(obs, a);
+      return snapped(obs, toObservationIndex(a));
     }
     // After a failed step the state is the one the failed action was chosen in.
     const bool repeat = mode == 2 && obs.state == last_state_;
     last_state_ = obs.state;
-    return snapped(obs, plainAction(obs, mode == 0 || repeat));
+    return snapped(obs, toObservationIndex(plainAction(state, mode == 0 || repeat)));
   }
 
   Action explore(const Observation& obs) override {
@@ -251,7 +260,8 @@ class HybridSac : public LearningAgent {
       a.place = {unitSymmetric(train_rng_), unitSymmetric(train_rng_)};
       return snapped(obs, a);
     }
-    return snapped(obs, policyAction(obs, true, train_rng_));
+    const std::vector<float>& state = viewOf(obs, &view_, &view_state_);
+    return snapped(obs, toObservationIndex(policyAction(state, true, train_rng_)));
   }
 
   // ---- learning ----
@@ -284,6 +294,18 @@ class HybridSac : public LearningAgent {
     learning::requireSameParams(
         text, path, {{"hidden_units", *hidden_units_}, {"hidden_layers", *hidden_layers_}},
         "layer sizes");
+    // The columns must mean the same obstacles. Files written before obstacle_order existed saw
+    // the environment's numbering (0).
+    const nlohmann::json params = nlohmann::json::parse(text, nullptr, false);
+    const double from_order = params.is_object() && params.contains("obstacle_order") &&
+                                      params["obstacle_order"].is_number()
+                                  ? params["obstacle_order"].get<double>()
+                                  : 0.0;
+    if (from_order != *obstacle_order_)
+      throw UserError(path +
+                      ": learned with obstacle_order = " + nlohmann::json(from_order).dump() +
+                      ", this run has " + nlohmann::json(*obstacle_order_).dump() +
+                      " (--init-from needs the same obstacle order)");
     const int from_n = h.num_objects;
     if (from_n < 1 || from_n > num_objects_)
       throw UserError(path + ": a " + h.kind + " for N = " + std::to_string(from_n) +
@@ -314,7 +336,14 @@ class HybridSac : public LearningAgent {
     snap_.reset();
     const float c[kContinuous] = {static_cast<float>(a.base[0]), static_cast<float>(a.base[1]),
                                   static_cast<float>(place[0]), static_cast<float>(place[1])};
-    replay_.add(obs.state, a.object, c, static_cast<float>(reward), next.state, terminal);
+    // The networks' view of both states, and the action's object in the first one's.
+    const std::vector<float>& state = viewOf(obs, &view_, &view_state_);
+    const int object =
+        static_cast<int>(std::find(view_.begin(), view_.end(), a.object) - view_.begin());
+    assert(object < num_objects_);
+    std::vector<int> next_view;
+    replay_.add(state, object, c, static_cast<float>(reward),
+                viewOf(next, &next_view, &next_state_), terminal);
     ++env_steps_;
   }
 
@@ -489,10 +518,14 @@ class HybridSac : public LearningAgent {
 
   // The stored parameters replace the current ones (a model is used as it was trained), except
   // eval_mode for a model: how to act is an evaluation choice (the agent's default or --param).
-  // A checkpoint must hold every parameter; a model keeps the current value of one it lacks.
+  // A checkpoint must hold every parameter; a model keeps the current value of one it lacks,
+  // except obstacle_order (0).
   void setParamsJson(const std::string& text, const std::string& path, bool model) {
     if (model) {
-      learning::paramsFromJson(*this, text, path, {"eval_mode"});
+      // A model written before obstacle_order existed saw the environment's numbering; other
+      // settings it lacks (how to act or snap) keep their current values.
+      learning::paramsFromJson(*this, text, path, {"eval_mode"},
+                               learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
     } else {
       learning::paramsFromJson(*this, text, path, {}, learning::MissingParams::kRefuse);
     }
@@ -530,17 +563,53 @@ class HybridSac : public LearningAgent {
                                                         torch::optim::AdamOptions(*lr_alpha_));
   }
 
+  // The state the networks see: the observation's (obstacle_order = 0), or the target first and
+  // then the obstacles nearest its way in (1, agents/obstacle_order.h). `order` maps the view's
+  // indices to the observation's; `buffer` holds a reordered state.
+  const std::vector<float>& viewOf(const Observation& obs, std::vector<int>* order,
+                                   std::vector<float>* buffer) const {
+    const double kind = *obstacle_order_;
+    if (kind != 0 && kind != 1) throw UserError("hybrid_sac: obstacle_order must be 0 or 1");
+    if (kind == 1) {
+      *order = wayInOrder(obs);
+    } else {
+      order->resize(obs.positions.size());
+      std::iota(order->begin(), order->end(), 0);
+    }
+    bool identity = true;
+    for (size_t v = 0; v < order->size(); ++v)
+      identity = identity && (*order)[v] == static_cast<int>(v);
+    if (identity) return obs.state;
+    buffer->resize(obs.state.size());
+    for (size_t v = 0; v < order->size(); ++v) {
+      const size_t from = 2 * static_cast<size_t>((*order)[v]);
+      (*buffer)[2 * v] = obs.state[from];
+      (*buffer)[2 * v + 1] = obs.state[from + 1];
+    }
+    return *buffer;
+  }
+
+  // An action chosen on the view (viewOf's last order, view_), in the observation's numbering.
+  Action toObservationIndex(Action a) const {
+    assert(a.object >= 0 && a.object < static_cast<int>(view_.size()));
+    a.object = view_[static_cast<size_t>(a.object)];
+    return a;
+  }
+
   // The action with its spot snapped (snap_spot = 1) to the nearest one that keeps snap_gap_m to
   // the objects other than the one moved and (snap_approach_m > 0) has a clear way in, or keeps
   // the gap alone when no spot has both; unchanged for the target, when already clear, or when no
   // spot keeps the gap (a full board).
   Action snapped(const Observation& obs, Action a) {
     snap_.reset();
-    const double mode = *snap_spot_, gap = *snap_gap_m_, approach = *snap_approach_m_;
+    const double mode = *snap_spot_, gap = *snap_gap_m_, approach = *snap_approach_m_,
+                 wall = *snap_wall_m_;
     if (mode != 0 && mode != 1) throw UserError("hybrid_sac: snap_spot must be 0 or 1");
     if (!(gap >= 0 && gap < 1)) throw UserError("hybrid_sac: snap_gap_m must be in [0, 1) m");
     if (!(approach >= 0 && approach < 1))
       throw UserError("hybrid_sac: snap_approach_m must be in [0, 1) m");
+    if (!(wall >= 0 && wall < 0.5 * (obs.workspace_y_max_m - obs.workspace_y_min_m)))
+      throw UserError("hybrid_sac: snap_wall_m must be at least 0 m and leave some of the board");
     if (mode == 0 || a.object == 0) return a;
     std::vector<ObjectXY> others;
     for (size_t i = 0; i < obs.positions.size(); ++i)
@@ -551,7 +620,11 @@ class HybridSac : public LearningAgent {
     // validation set against 38 % with 0.03 m (results/README.md).
     const double keep_out = 2 * obs.object_radius_m + std::max(gap, obs.object_clearance_m) + 1e-4;
     const ObjectXY wanted = spotOf(obs, a.place[0], a.place[1]);
-    const SpotBox board{obs.place_x_min_m, obs.place_x_max_m, obs.place_y_min_m, obs.place_y_max_m};
+    // The open gripper's fingers stand beside the object (at yaw 0, along y), so a spot next to a
+    // side wall, though inside the place bounds, can fail on the wall (snap_wall_m).
+    const SpotBox board{obs.place_x_min_m, obs.place_x_max_m,
+                        std::max(obs.place_y_min_m, obs.workspace_y_min_m + wall),
+                        std::min(obs.place_y_max_m, obs.workspace_y_max_m - wall)};
     // The way in to the spot from the front: no other object in front of it within
     // snap_approach_m of its line along x, so behind each object a strip that width is kept out.
     std::vector<SpotBox> shadows;
@@ -571,10 +644,10 @@ class HybridSac : public LearningAgent {
   // act's action, from the plain copy of the actor (refreshed after every change of weights):
   // the same distribution as policyAction.
   // With `excluded`, the argmax skips those objects.
-  Action plainAction(const Observation& obs, bool sample,
+  Action plainAction(const std::vector<float>& state, bool sample,
                      const std::vector<int>* excluded = nullptr) {
     if (plain_stale_) refreshPlain();
-    plainHeads(obs.state);
+    plainHeads(state);
     Action a;
     double c[kContinuous];
     if (sample) {
@@ -648,10 +721,10 @@ class HybridSac : public LearningAgent {
   }
 
   // One action from the actor: sampled (exploring, or resampling after a failure) or the mode.
-  Action policyAction(const Observation& obs, bool sample, std::mt19937_64& rng) {
+  Action policyAction(const std::vector<float>& state, bool sample, std::mt19937_64& rng) {
     torch::InferenceMode no_autograd;  // act never builds a graph
-    const Tensor s = torch::from_blob(const_cast<float*>(obs.state.data()),
-                                      {1, static_cast<int64_t>(obs.state.size())}, torch::kFloat32);
+    const Tensor s = torch::from_blob(const_cast<float*>(state.data()),
+                                      {1, static_cast<int64_t>(state.size())}, torch::kFloat32);
     const ActorImpl::Out out = actor_->forward(s);
     Action a;
     float c[kContinuous];
@@ -765,7 +838,7 @@ class HybridSac : public LearningAgent {
       *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *actor_delay_,
       *alpha_d_init_, *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_,
       *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_,
-      *snap_spot_, *snap_gap_m_, *snap_approach_m_;
+      *snap_spot_, *snap_gap_m_, *snap_approach_m_, *snap_wall_m_, *obstacle_order_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};
@@ -786,6 +859,8 @@ class HybridSac : public LearningAgent {
   PlainActor plain_;
   bool plain_stale_ = true;
   std::vector<float> h_, tmp_, logits_, mean_, log_std_, probs_;  // act's buffers, reused
+  std::vector<int> view_;                       // viewOf's last order (view -> observation index)
+  std::vector<float> view_state_, next_state_;  // viewOf's reordered states
 };
 
 }  // namespace

@@ -218,6 +218,44 @@ TEST_F(DoreGrid, ASavedModelActsAsItsAgentAndAFailedChoiceIsNotRepeated) {
   EXPECT_EQ(fresh->numObjects(), 0);
 }
 
+// act runs the networks through plain copies (LibTorch's per-call overhead was most of its time);
+// explore, with no exploration left, runs LibTorch's. Both choose alike at both grid sizes, before
+// and after gradient steps (the copies follow the weights), and the steps did change choices.
+TEST(DorePlainNetworks, ActChoosesAsLibTorchsNetworksDo) {
+  Env env10(std::make_shared<const World>(testing_support::defaultScene(), 10));
+  for (double cell : {0.08, 0.04}) {
+    auto agent = makeDore();
+    agent->setParam("cell_m", cell);
+    agent->setParam("eps_start", 0);
+    agent->setParam("eps_end", 0);
+    agent->setParam("learning_starts", 0);
+    agent->setParam("batch_size", 4);
+    agent->setParam("lr", 0.05);
+    agent->initialize(10, 9);
+    std::vector<Action> before;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+      const Observation o = env10.reset(seed);
+      agent->reset(seed);
+      const Action a = agent->act(o), b = agent->explore(o);
+      EXPECT_EQ(a.object, b.object) << cell << " " << seed;
+      EXPECT_EQ(a.place, b.place) << cell << " " << seed;
+      before.push_back(a);
+      agent->remember(o, b, seed % 2 ? -1.0 : 10.0, env10.reset(seed + 50), seed % 2 == 0);
+      agent->learn();
+    }
+    int changed = 0;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+      const Observation o = env10.reset(seed);
+      agent->reset(seed);
+      const Action a = agent->act(o), b = agent->explore(o);
+      EXPECT_EQ(a.object, b.object) << cell << " " << seed;
+      EXPECT_EQ(a.place, b.place) << cell << " " << seed;
+      changed += a.object != before[seed - 1].object || a.place != before[seed - 1].place;
+    }
+    EXPECT_GT(changed, 0) << "the updates changed no choice: the test is idle";
+  }
+}
+
 // A cycle of relocations (A, B, A): with mask_revisits = 1 the choice made in A is masked when A
 // comes back, with 0 it is made again; a model's file does not override the setting.
 TEST_F(DoreGrid, AChoiceMadeInAStateMetBeforeIsMaskedWhenItComesBack) {

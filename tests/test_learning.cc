@@ -6,6 +6,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -18,6 +19,7 @@
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
 #include "agents/learning/trainer.h"
+#include "agents/obstacle_order.h"
 #include "sim/env.h"
 #include "sim/instance.h"
 #include "sim/observation_view.h"
@@ -148,6 +150,20 @@ TEST(ReplayBuffer, KeepsTheNewestTransitionsInARingAndRestoresExactly) {
 }
 
 // ---- hybrid SAC: acting and files ----
+
+// The observation with its objects reordered (view index -> observation index), as a world in
+// which the environment had numbered them so.
+Observation permuted(const Observation& o, const std::vector<int>& order) {
+  Observation p = o;
+  for (size_t v = 0; v < order.size(); ++v) {
+    const size_t i = static_cast<size_t>(order[v]);
+    p.state[2 * v] = o.state[2 * i];
+    p.state[2 * v + 1] = o.state[2 * i + 1];
+    p.ids[v] = o.ids[i];
+    p.positions[v] = o.positions[i];
+  }
+  return p;
+}
 
 class HybridSacFiles : public ::testing::Test {
  protected:
@@ -331,6 +347,117 @@ TEST_F(HybridSacFiles, ArgmaxModeResamplesOnlyAfterAnUnchangedState) {
   EXPECT_NE(a2.place, a1.place) << "mode 2 did not resample after an unchanged state";
 }
 
+// The way-in order on hand-placed objects: the target at (1.0, 0.0), the gripper coming along +x.
+TEST(ObstacleOrder, ObstaclesComeByTheirDistanceToTheTargetsWayIn) {
+  const ObjectXY t{1.0, 0.0};
+  EXPECT_DOUBLE_EQ(wayInDistance(t, {0.90, 0.02}), 0.02);  // in front: beside the ray
+  EXPECT_DOUBLE_EQ(wayInDistance(t, {0.85, -0.30}), 0.30);
+  EXPECT_DOUBLE_EQ(wayInDistance(t, {1.00, -0.05}), 0.05);  // level with it: still the ray
+  EXPECT_DOUBLE_EQ(wayInDistance(t, {1.06, 0.08}), 0.10);   // behind: from the target itself
+  Observation o;
+  o.positions = {
+      t, {0.85, -0.30}, {1.12, 0.00}, {0.90, 0.02}, {1.00, -0.05}, {0.80, 0.10}, {0.95, -0.10}};
+  // 1: 0.30, 2: 0.12, 3: 0.02, 4: 0.05, 5: 0.10, 6: 0.10 (a tie with 5: the lower number first).
+  EXPECT_EQ(wayInOrder(o), (std::vector<int>{0, 3, 4, 5, 6, 2, 1}));
+  o.positions.resize(2);
+  EXPECT_EQ(wayInOrder(o), (std::vector<int>{0, 1}));
+}
+
+// obstacle_order = 1: the networks see the way-in order. Acting, the agent chooses as the same
+// networks would on the reordered observation, named back in the observation's numbering;
+// learning, it stores the reordered states and the chosen object's place in them, so two agents,
+// one reordering and one shown the reordered observations, stay the same network step by step.
+TEST_F(HybridSacFiles, TheWayInOrderIsWhatTheNetworksSeeAndChooseFrom) {
+  Env env10(std::make_shared<const World>(scene_, 10));
+  auto ordering = makeLearned("hybrid_sac"), plain = makeLearned("hybrid_sac");
+  for (auto* agent : {ordering.get(), plain.get()}) {
+    agent->setParam("snap_spot", 0);
+    agent->setParam("eval_mode", 0);
+    agent->setParam("learning_starts", 4);
+    agent->setParam("batch_size", 4);
+    agent->setParam("hidden_units", 32);
+  }
+  ordering->setParam("obstacle_order", 1);
+  plain->setParam("obstacle_order", 0);
+  ordering->initialize(10, 3);
+  plain->initialize(10, 3);
+  int reordered = 0, moved_back = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    const Observation o = env10.reset(seed), next = env10.reset(seed + 100);
+    const std::vector<int> order = wayInOrder(o);
+    reordered += !std::is_sorted(order.begin(), order.end());
+    const Observation po = permuted(o, order), pnext = permuted(next, wayInOrder(next));
+    ordering->reset(seed);
+    plain->reset(seed);
+    const Action a = ordering->act(o), b = plain->act(po);
+    EXPECT_EQ(a.object, order[static_cast<size_t>(b.object)]) << seed;
+    moved_back += a.object != b.object;
+    EXPECT_EQ(a.place, b.place) << seed;
+    EXPECT_EQ(a.base, b.base) << seed;
+    // The same transition, told to each in its own terms; then a gradient step each.
+    Action pb = b;
+    ordering->remember(o, a, -1.0, next, false);
+    plain->remember(po, pb, -1.0, pnext, false);
+    ordering->learn();
+    plain->learn();
+  }
+  EXPECT_GT(reordered, 6) << "the way-in order was the numbering: the test is idle";
+  EXPECT_GT(moved_back, 0) << "no chosen object needed its number mapped back: the test is idle";
+  // After the updates the two still act alike.
+  const Observation o = env10.reset(77);
+  ordering->reset(5);
+  plain->reset(5);
+  const Action a = ordering->act(o), b = plain->act(permuted(o, wayInOrder(o)));
+  EXPECT_EQ(a.object, wayInOrder(o)[static_cast<size_t>(b.object)]);
+  EXPECT_EQ(a.place, b.place);
+
+  ordering->setParam("obstacle_order", 2);
+  expectUserError([&] { ordering->act(o); }, "obstacle_order must be 0 or 1");
+  // A model of one order cannot start a run of the other; a file without the setting is one of 0.
+  plain->save(dir_ + "/numbering.pt");
+  auto other = makeLearned("hybrid_sac");
+  other->setParam("hidden_units", 32);
+  other->setParam("obstacle_order", 1);
+  other->initialize(10, 1);
+  expectUserError([&] { other->startFrom(dir_ + "/numbering.pt"); },
+                  "learned with obstacle_order = 0.0, this run has 1.0");
+}
+
+// snap_wall_m: no snapped spot lies nearer a side wall than snap_wall_m (the open gripper's
+// fingers stand beside the object); with 0 the same policy's spots do, so the check is not idle.
+TEST_F(HybridSacFiles, SnappedSpotsKeepTheirDistanceToTheSideWalls) {
+  const double wall = 0.07;
+  for (double w : {wall, 0.0}) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("eval_mode", 0);  // sampled: many spots
+    agent->setParam("snap_wall_m", w);
+    agent->setParam("log_std_min", 1);  // wide draws: tanh puts many at the place bounds
+    agent->setParam("log_std_max", 2);
+    agent->initialize(5, 8);
+    int checked = 0, near_wall = 0;
+    for (uint64_t seed = 1; seed <= 80; ++seed) {
+      const Observation o = observe5(seed);
+      agent->reset(seed);
+      const Action a = agent->act(o);
+      if (a.object == 0) continue;
+      ++checked;
+      const ObjectXY spot = spotOf(o, a.place[0], a.place[1]);
+      near_wall +=
+          std::min(spot.y_m - o.workspace_y_min_m, o.workspace_y_max_m - spot.y_m) < wall - 1e-9;
+    }
+    ASSERT_GT(checked, 40);
+    if (w > 0)
+      EXPECT_EQ(near_wall, 0);
+    else
+      EXPECT_GT(near_wall, 0) << "no spot came near a wall without the rule: the check is idle";
+  }
+  auto agent = makeLearned("hybrid_sac");
+  agent->initialize(5, 8);
+  agent->setParam("snap_wall_m", 0.5);
+  agent->reset(1);
+  expectUserError([&] { agent->act(observe5(1)); }, "snap_wall_m must be at least 0 m");
+}
+
 // A cycle of successful steps (A, B, A): mode 2 sees a changed state each time and repeats its
 // argmax; mode 3 knows A from before and takes the best object not chosen there yet, each object
 // once, then samples.
@@ -406,7 +533,44 @@ TEST_F(HybridSacFiles, DamagedMissingAndForeignFilesAreRefusedWithOneLine) {
 // A curriculum over N: a model for N = 3 starts a run for N = 5 acting as it did on the target and
 // the two nearest obstacles (the farther two are neither seen nor chosen). A model for a larger
 // N, other layer sizes, another agent's file and a missing one are refused with one line.
+// In either obstacle order: the embedded model sees the target and the first N_s - 1 obstacles of
+// its view (the nearest to the robot, or to the target's way in) as the source saw a world of
+// those objects alone.
 TEST_F(HybridSacFiles, AModelOfASmallerNStartsARunActingAsItDid) {
+  for (double order : {0, 1}) {
+    auto source = makeLearned("hybrid_sac");
+    source->setParam("snap_spot", 0);
+    source->setParam("eval_mode", 1);
+    source->setParam("obstacle_order", order);
+    source->initialize(3, 7);
+    source->save(dir_ + "/n03.pt");
+    auto started = makeLearned("hybrid_sac");
+    started->setParam("snap_spot", 0);
+    started->setParam("eval_mode", 1);
+    started->setParam("obstacle_order", order);
+    started->initialize(5, 1);
+    started->startFrom(dir_ + "/n03.pt");
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+      const Observation o5 = observe5(seed);
+      std::vector<int> view = {0, 1, 2, 3, 4};
+      if (order == 1) view = wayInOrder(o5);
+      const Observation o3 = [&] {  // the target and the view's first two obstacles
+        Observation o = permuted(o5, view);
+        o.state.resize(6);
+        o.ids.resize(3);
+        o.positions.resize(3);
+        return o;
+      }();
+      source->reset(seed);
+      started->reset(seed);
+      const Action a = source->act(o3), b = started->act(o5);
+      EXPECT_EQ(view[static_cast<size_t>(a.object)], b.object) << order << " " << seed;
+      for (size_t i = 0; i < 2; ++i) {
+        EXPECT_NEAR(a.base[i], b.base[i], 1e-6) << order << " " << seed;
+        EXPECT_NEAR(a.place[i], b.place[i], 1e-6) << order << " " << seed;
+      }
+    }
+  }
   auto source = makeLearned("hybrid_sac");
   source->setParam("snap_spot", 0);
   source->setParam("eval_mode", 1);
@@ -417,21 +581,6 @@ TEST_F(HybridSacFiles, AModelOfASmallerNStartsARunActingAsItDid) {
   started->setParam("eval_mode", 1);
   started->initialize(5, 1);
   started->startFrom(dir_ + "/n03.pt");
-  for (uint64_t seed = 1; seed <= 20; ++seed) {
-    const Observation o5 = observe5(seed);
-    Observation o3 = o5;
-    o3.state.resize(6);
-    o3.ids.resize(3);
-    o3.positions.resize(3);
-    source->reset(seed);
-    started->reset(seed);
-    const Action a = source->act(o3), b = started->act(o5);
-    EXPECT_EQ(a.object, b.object) << seed;
-    for (size_t i = 0; i < 2; ++i) {
-      EXPECT_NEAR(a.base[i], b.base[i], 1e-6) << seed;
-      EXPECT_NEAR(a.place[i], b.place[i], 1e-6) << seed;
-    }
-  }
   // Without it the run's own seed decides: another first action somewhere.
   auto fresh = makeLearned("hybrid_sac");
   fresh->setParam("snap_spot", 0);
@@ -465,9 +614,11 @@ TEST_F(HybridSacFiles, AModelOfASmallerNStartsARunActingAsItDid) {
 // after all 2N states), and for the others the farthest seen one's value less one relocation.
 TEST_F(HybridSacFiles, ACheckpointOfASmallerNBringsItsCritics) {
   auto source = makeLearned("hybrid_sac");
+  source->setParam("obstacle_order", 0);  // the numbering, so o3 below is the source's world
   source->initialize(3, 7);
   source->saveCheckpoint(dir_ + "/c03.pt", "{}");
   auto started = makeLearned("hybrid_sac");
+  started->setParam("obstacle_order", 0);
   started->initialize(5, 1);
   started->startFrom(dir_ + "/c03.pt");
   started->saveCheckpoint(dir_ + "/c05.pt", "{}");
@@ -595,6 +746,16 @@ TEST(Hyperparameters, AFileWithoutOneOfTheParametersIsAModelOrNothing) {
       },
       "old_checkpoint.pt: not a usable file of this agent (it has no parameter "
       "'snap_approach_m'");
+  // A setting the networks were learned under takes the meaning it had before it existed.
+  agent->setParam("obstacle_order", 1);
+  stored.erase("obstacle_order");
+  learning::paramsFromJson(*agent, stored.dump(), "old_model.pt", {},
+                           learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
+  EXPECT_EQ(agent->param("obstacle_order"), 0);
+  stored["obstacle_order"] = 1;
+  learning::paramsFromJson(*agent, stored.dump(), "new_model.pt", {},
+                           learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
+  EXPECT_EQ(agent->param("obstacle_order"), 1);
   stored["no_such_parameter"] = 1;
   expectUserError([&] { learning::paramsFromJson(*agent, stored.dump(), "odd.pt"); },
                   "unknown parameter 'no_such_parameter'");

@@ -38,7 +38,8 @@ std::string paramsToJson(const Agent& agent) {
 }
 
 void paramsFromJson(Agent& agent, const std::string& text, const std::string& path,
-                    const std::set<std::string>& keep, MissingParams missing) {
+                    const std::set<std::string>& keep, MissingParams missing,
+                    const std::map<std::string, double>& absent_means) {
   const auto fail = [&](const std::string& what) {
     throw UserError(path + ": not a usable file of this agent (" + what + ")");
   };
@@ -54,6 +55,9 @@ void paramsFromJson(Agent& agent, const std::string& text, const std::string& pa
     if (keep.count(key)) continue;
     agent.setParam(key, v.get<double>());
   }
+  if (missing == MissingParams::kKeepCurrent)
+    for (const auto& [key, value] : absent_means)
+      if (!j.contains(key) && agent.hasParam(key)) agent.setParam(key, value);
   if (missing == MissingParams::kRefuse)
     for (const AgentParam& p : agent.params())
       if (!j.contains(p.name))

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <set>
 #include <string>
 #include <utility>
@@ -31,10 +32,13 @@ enum class MissingParams {
   kRefuse,       // a checkpoint: UserError, since resuming under a new rule is not the same run
 };
 // Sets the parameters stored in a file (UserError naming `path` for text that is not a JSON
-// object of known numbers), except those named in `keep`.
+// object of known numbers), except those named in `keep`. With kKeepCurrent, a parameter named
+// in `absent_means` that the file lacks takes that value instead of keeping the current one: a
+// setting the file's networks were learned under, whose meaning before it existed is known.
 void paramsFromJson(Agent& agent, const std::string& text, const std::string& path,
                     const std::set<std::string>& keep = {},
-                    MissingParams missing = MissingParams::kKeepCurrent);
+                    MissingParams missing = MissingParams::kKeepCurrent,
+                    const std::map<std::string, double>& absent_means = {});
 
 // For a run started from a saved file (--init-from): each setting in `same` must have the value
 // the file was learned with (its stored parameters, `text`). UserError naming `path` and the
