@@ -39,6 +39,14 @@
 // function of (s, a_c), so Q(s, a_c) and the actor's reparameterised gradient stay those of the
 // policy's own actions.
 //
+// Obstacle order (obstacle_order = 1, the default): the networks see the obstacles by their
+// distance to the target's way in (agents/obstacle_order.h), not in the environment's numbering
+// (by distance to the robot, the paper's), so the obstacles that block the target sit in the first
+// columns of the state whatever the scene; act and remember translate the chosen object between
+// the two (results/README.md has the measured effect).
+// Side walls (snap_wall_m): the open fingers stand beside the object, so a snapped spot keeps
+// that distance from the shelf's side walls.
+//
 // Curriculum over N (startFrom, `ortamp train --init-from`): the networks of a smaller N are
 // embedded so that they act on the target and the nearest obstacles as they did, the farther
 // obstacles neither seen nor chosen. The shipped N = 15 model is the N = 5 model embedded so;

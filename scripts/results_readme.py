@@ -514,31 +514,59 @@ episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:
 {models_table}
 
 The step counts are the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps), except
-N = 5 and N = 10, whose training success was still rising at the paper's counts (the models
-shipped at commit 7894300: N = 5 at 61 % in the last tenth of its 40 K steps; N = 10 by
-tenths of its 60 K steps 0, 0.3, 1.8, 1.5, 2.8, 5.4, 4.8, 4.6, 4.3, 6.7 %), and N = 15, which is
-not trained at all: it is the N = 5 model embedded (below, "A curriculum over N"). The same
-commands with more steps, on the validation set (`build/ortamp bench --agents hybrid_sac --instances
-results/eval_mode/validation --models DIR …`), with the build of commit 4f2b87b: N = 5 60 % at
-40 K, 78 % at 100 K, 88 % at 250 K; N = 10 8 % at 60 K, 20 % at 150 K, where its training success
-levels off at about 10 % from 100 K. That build let ATLAS answer LibTorch's matrix products (the
-link order, `CMakeLists.txt`); with OpenBLAS the same commands took N = 5 1103 s against 2011 s
-and N = 10 625 s against 1233 s, each with a second training beside it, as
-`scripts/train_models.sh` runs them. Other rounding gives other curves and models: against
-commit 4f2b87b's the kept-set success moved by 2 points for hybrid_sac and by up to 6 for dore,
-the spread of one training run. N = 10 runs 300 K steps since this commit's models: the model
-shipped at commit 9c36937 (150 K steps) continued to 300 K (`--resume --steps 300000` on a copy
-of its folder, which repeats an uninterrupted run bit for bit) scored 66 % and 67 % on the two
-validation sets (below) against 60 % and 63 % at 150 K, its training success per 20 K steps
-58-60 % from 140 K. The shipped N = 10 model is the 300 K command run afresh. N = 5's model is
-the one of commit 9c36937 (the same command; the table's wall time is that run's, with N = 10's
-training beside it). N = 5's training success over the last 100 episodes first reached 90 % at
-{first_reaching("hybrid_sac", "05", 90)}.
-Before the curriculum, N = 15 trained at the paper's 100 K steps (the model shipped at commit
-9c36937) and reached 4-5 % training success per 10 K steps, 2 % and 6 % on the validation sets.
-Continued to 200 K (`--resume --steps 200000` on a copy of its folder, commit 4f2b87b's build,
-before spot snapping) it succeeded in 4 of its 6670 episodes after 100 K; with snapping (the gap
-alone, commit d97fca7), 0 % on validation against 2 %.
+N = 5 and N = 10, whose training success was still rising at the paper's counts in earlier builds
+(N = 5 at 61 % in the last tenth of its 40 K steps at commit 7894300; N = 10 at 49 % over the last
+100 episodes at 60 K and 58 % at 300 K at commit bfa0454), and N = 15, which is not trained at all:
+it is the N = 5 model embedded (below, "A curriculum over N"). The N = 5 model is the command of
+the table run afresh by this commit's code (beside the N = 10 run and, for its last 55 K steps, two
+fine-tuning probes: its wall time counts them). The N = 10 model is the run of the same command
+with `--param obstacle_order=1` and another `--out` (`train_run.json` has its command line), made
+before `agents/hybrid_sac.json` took that value as its default; its settings are the file's now,
+so the table's command repeats it. N = 5's training success over the last 100 episodes first
+reached 90 % at {first_reaching("hybrid_sac", "05", 90)}; in the numbering order (commit bfa0454)
+it took 102 K steps, about 12 minutes. Earlier history, each on the validation sets: N = 10 at
+60 K steps 8 % and at 150 K 20 % with commit 4f2b87b's build; N = 15 trained at the paper's 100 K
+steps (the model of commit 9c36937) 2 % and 6 %, and continued to 200 K no better. That build let
+ATLAS answer LibTorch's matrix products (the link order, `CMakeLists.txt`); with OpenBLAS the same
+commands took N = 5 1103 s against 2011 s and N = 10 625 s against 1233 s, each with a second
+training beside it, as `scripts/train_models.sh` runs them.
+
+**The obstacles in the order of the target's way in** (`obstacle_order` = 1,
+`agents/obstacle_order.h`). The environment numbers the obstacles by their distance to the robot
+(the paper's state), so the one that blocks the target can sit in any column of the state. What
+blocks a grasp of the target is what lies on the gripper's way in (at yaw 0 it comes along +x,
+from the front) or beside the target, so the networks now see the obstacles by their distance to
+the ray from the target toward the robot (|Δy| in front of the target, the distance to the target
+behind it), nearest first; act and the replay translate the chosen object between the two orders
+(tested: the agent acts and learns as the same networks shown the reordered observations). It is
+a permutation of the paper's state, no new input. Trained with it (and the side-wall rule below),
+by the same commands, against the models of commit bfa0454 (numbering order; the side-wall rule
+applied at evaluation too):
+
+| model | validation, seed 7 | validation, seed 8 | training success, last 100 episodes |
+|---|---|---|---|
+| N = 5, 250 K steps, numbering | 48 / 50 | 145 / 150 | 91 % (90 % first at 102 K steps) |
+| N = 5, 250 K steps, way-in order (shipped) | 48 / 50 | 148 / 150 | 93 % (90 % first at 11 K steps) |
+| N = 10, 300 K steps, numbering | 36 / 50 | 106 / 150 | 58 % |
+| N = 10, 94 K steps, way-in order | 41 / 50 | 126 / 150 | 74 % |
+| N = 10, 300 K steps, way-in order (shipped) | 40 / 50 | 119 / 150 | 81 % |
+| N = 15, trained there, 92 K steps, way-in order (stopped) | 8 / 50 | 19 / 150 | 12-14 % per 10 K steps from 40 K |
+
+The first form tried kept the numbering and only moved the N_s − 1 obstacles nearest the way in to
+the front, for the embedded N = 5 model (no retraining): 133 against 122 of 200 validation
+episodes at N = 10, 45 against 48 at N = 15; not kept.
+
+**Side walls** (`snap_wall_m` = 0.07 m). Of the failed placements of the N = 10 and N = 15 models
+of commit bfa0454 on validation seed 8 (`results/curriculum/val8_hybrid_sac_shipped_*` at that
+commit), 167 of 384 were the open gripper's linkage hitting a side wall of the shelf, every one
+with the spot's centre within 0.070 m of the wall, though inside the place bounds (0.045 m from
+it); of the 1571 successful placements 8 were that near. The continuous head does not depend on
+the object chosen, so in such a state every object's relocation went to the same failing spot.
+The snap now keeps its spot `snap_wall_m` from the side walls. Chosen at evaluation on those
+models (`build/ortamp bench --agents hybrid_sac --models DIR --param hybrid_sac.snap_wall_m=W
+--instances results/eval_mode/validation8 …`, both validation sets, N = 5 / 10 / 15 of 200 each):
+0 m 194 / 133 / 48, 0.06 m 194 / 138 / 49, 0.07 m 193 / 142 / 49, 0.08 m 189 / 139 / 47. The
+shipped models were trained with it.
 
 **Spot snapping** (`snap_spot` = 1, `snap_gap_m` = 0.03 m, `sim/clear_spot.h`). Of the 476 steps
 the previous N = 10 model (no snapping) took on the validation set (`eval_mode/val_mode2/` at
@@ -593,9 +621,8 @@ and 58 % on validation; at N = 15 4.7 % and 2 %. The strips cost time: the snap 
 {figure('BM_NearestClearSpot/95')} at N = 15 against {figure('BM_NearestClearSpot/0')} with the
 gap alone (`bench_micro`). With them act took 21.2 us at N = 15 at commit 9c36937 (11.4 us
 before them), and the planning time per successful episode fell to 32x vfh_plus's at N = 5.
-Two changes since, each giving the same actions bit for bit, made act
-{figure('BM_HybridSacAct/15/1/1')} at N = 15 and {figure('BM_HybridSacAct/5/1/1')} at N = 5
-(14.4 us before): the plain actor's layers add each input's column to every output instead of
+Two changes since, each giving the same actions bit for bit, made act 6.48 us at N = 15
+and 3.09 us at N = 5 (14.4 us before; `bench_micro` at commit bfa0454): the plain actor's layers add each input's column to every output instead of
 one dot product per output (the outputs are independent, so the loop vectorises, and a ReLU
 that is off is skipped; the forward alone now takes {figure('BM_HybridSacAct/15/1/0')} at
 N = 15, 13 us before), and the snap skips every candidate farther than a clear radial projection
@@ -603,7 +630,12 @@ or the best so far before testing it (1.72 us and 9.5 us before). Checked on 200
 against the previous snap (none differs) and on validation seed 8 with the shipped models of
 commit 9c36937 (all 450 episodes the same: outcomes, attempts, failure causes). Cutting the
 candidates to the edges' segments (still exact) made the snap no faster (9.9 us) and was not
-kept. Tried and not kept: keeping the spot out of the
+kept. Now act takes {figure('BM_HybridSacAct/15/1/1')} at N = 15 and
+{figure('BM_HybridSacAct/5/1/1')} at N = 5, the forward alone {figure('BM_HybridSacAct/15/1/0')}
+at N = 15 (the way-in order's sort included): on the benchmark's one board the untrained network
+now moves another object, whose snap searches longer, and the wall margin lengthens it too (in
+one build, 6.6 us with neither, 16.0 us with the order alone, 11.0 us with the margin alone,
+18.8 us with both). Within the 50 us target either way. Tried and not kept: keeping the spot out of the
 target's own way in as well (in front of the target within 0.08 or 0.11 m of its line): with the
 way-in strips and the probe models, 92 / 56 / 2 % and 92 / 50 / 2 % on validation against
 94 / 58 / 2 % without it; without the strips, on the models of commit d97fca7, 92 / 42 / 2 %
@@ -641,17 +673,18 @@ shown on the kept sets as well. The second set was added when the retrained mode
 
 {eval_table}
 
-**A curriculum over N** (`scripts/eval_curriculum.sh`). The state lists the obstacles nearest
-first, so a model for a smaller N_s can act at N: `ortamp train --steps 0 --init-from` embeds
-its networks (`startFrom` in `agents/hybrid_sac.cc`). The first layer's weights for the states of
-the N − N_s farther obstacles are 0 and their logits sit 10 below the source's lowest bias, so
-the embedded actor acts on the target and the N_s − 1 nearest obstacles exactly as the source did
-(tested) and chooses a farther obstacle last; the snap still keeps every spot clear of all N
-objects. The model trained at N = 15 scored 2 % and 6 % on the two validation sets (above; the
-model of commit 9c36937, `results/eval_mode` at commit c11eaf5). Embedded, the smaller models do
-better there, the N = 5 model best, so the shipped N = 15 model is the N = 5 model embedded
-(`scripts/train_models.sh`); the "shipped" row at N = 15 is that model, at N = 10 the model
-trained at N = 10:
+**A curriculum over N** (`scripts/eval_curriculum.sh`). The networks see the obstacles nearest
+the target's way in first, so a model for a smaller N_s can act at N: `ortamp train --steps 0
+--init-from` embeds its networks (`startFrom` in `agents/hybrid_sac.cc`). The first layer's
+weights for the states of the N − N_s farther obstacles are 0 and their logits sit 10 below the
+source's lowest bias, so the embedded actor acts on the target and the N_s − 1 obstacles nearest
+its way in exactly as the source did on a board of those objects alone (tested, in both orders)
+and chooses a farther obstacle last; the snap still keeps every spot clear of all N objects.
+Trained at N = 15 (way-in order, 92 K steps, above) the model scored 27 of the 200 episodes of
+the two validation sets; embedded, the smaller models do better there, and the shipped N = 15
+model is the N = 5 model embedded (`scripts/train_models.sh`), as it was in the numbering order
+(then 48 of 200); the "shipped" row at N = 15 is that model, at N = 10 the model trained at
+N = 10:
 
 {curriculum_table('hybrid_sac')}
 
@@ -671,6 +704,14 @@ once it learned:
   it is;
 - from `checkpoint.pt` with the temperatures fixed at the N = 5 run's final values (α_d 0.95,
   α_c 0.037): 2 % (stopped at 35 K steps).
+
+In the way-in order, from the shipped N = 10 model's `checkpoint.pt` (its critics embedded too;
+`build/ortamp train --agent hybrid_sac --objects 15 --steps 60000 --seed 1 --init-from
+DIR/checkpoint.pt --out DIR --param actor_delay=2000 …`), the temperatures tuned: with the
+default `lr_actor` 0 % training success at 60 K steps (α_d rose to 2.2); with
+`lr_actor=0.0001` 22-26 % per 10 K steps throughout, and 12 / 50 and 30 / 150 on the validation
+sets, against 12 / 50 and 49 / 150 for that model embedded as it is and 15 / 50 and 49 / 150 for
+the N = 5 model embedded.
 
 
 ## DORE, the grid-map DQN planner — `results/models/dore/`
@@ -735,6 +776,18 @@ The log's `alpha_c` column holds DORE's epsilon, `critic_loss` the loss of the f
 | N | cell size: grid | channels | act (both networks) | one update (both networks, batch 64) |
 |---|---|---|---|---|
 {dore_cost_rows}
+
+act runs both networks through plain copies of their weights (`PlainGridQNet` in
+`agents/dore.cc`: cell-major data, each weight transposed so a layer adds one input's column to
+all outputs of a cell, and inputs of 0 skipped), not through LibTorch, whose per-call overhead on
+a 4 x 9 grid was most of act's time (147 us at N = 15 before, both networks). The sums run in
+another order than LibTorch's, so the values agree to rounding (checked at every copy, and in
+`tests/test_dore.cc` against LibTorch's choices at both grid sizes); with the shipped models all
+450 episodes of validation seed 8 had the same outcomes, attempts and failures as with LibTorch's
+act, at about a fifth of the time per act in the bench (0.36 / 0.37 / 0.59 ms per act against
+0.08 / 0.08 / 0.11 ms at N = 5 / 10 / 15, medians, with two trainings running beside it); in
+`bench_micro` act takes {figure('BM_DoreAct/15/80/16')} at N = 15 (147 us before). Training still
+runs LibTorch's networks.
 
 The networks' weights do not depend on the grid (fully convolutional), so the cost follows the
 cells: halving the cell size quadruples them (36 to 144), which costs the update

@@ -9,9 +9,9 @@
 # hybrid_sac runs N = 5 on one core and N = 10 on the other (about 40 minutes on 2 cores, each
 # training with a second one beside it; the times are in results/README.md). Its N = 15 is a
 # curriculum over N: the N = 5 model's actor embedded for N = 15 (`--init-from`, `--steps 0`),
-# acting on the target and the 4 nearest obstacles as at N = 5. On both validation sets it beat
-# the model trained at N = 15 and every fine-tuning of it tried (scripts/eval_curriculum.sh,
-# results/README.md).
+# acting on the target and the 4 obstacles nearest its way in as at N = 5. On both validation
+# sets it beat the model trained at N = 15 and every fine-tuning of it tried
+# (scripts/eval_curriculum.sh, results/README.md).
 # dore trains at N = 5 (about 5 minutes on one core); its networks are fully convolutional, so
 # its N = 10 and N = 15 models are the N = 5 model as it is (`--steps 0 --init-from`). On both
 # validation sets that beat the model fine-tuned at N = 10 from it (60 K steps, epsilon from 0.5)

@@ -232,24 +232,25 @@ TEST(DorePlainNetworks, ActChoosesAsLibTorchsNetworksDo) {
     agent->setParam("batch_size", 4);
     agent->setParam("lr", 0.05);
     agent->initialize(10, 9);
-    std::vector<Action> before;
-    for (uint64_t seed = 1; seed <= 20; ++seed) {
+    // act's choice on episode `seed`'s first board, checked against explore's.
+    const auto choice = [&](uint64_t seed) {
       const Observation o = env10.reset(seed);
       agent->reset(seed);
       const Action a = agent->act(o), b = agent->explore(o);
       EXPECT_EQ(a.object, b.object) << cell << " " << seed;
       EXPECT_EQ(a.place, b.place) << cell << " " << seed;
-      before.push_back(a);
-      agent->remember(o, b, seed % 2 ? -1.0 : 10.0, env10.reset(seed + 50), seed % 2 == 0);
+      return a;
+    };
+    std::vector<Action> before;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+      before.push_back(choice(seed));
+      agent->remember(env10.reset(seed), before.back(), seed % 2 ? -1.0 : 10.0,
+                      env10.reset(seed + 50), seed % 2 == 0);
       agent->learn();
     }
     int changed = 0;
     for (uint64_t seed = 1; seed <= 20; ++seed) {
-      const Observation o = env10.reset(seed);
-      agent->reset(seed);
-      const Action a = agent->act(o), b = agent->explore(o);
-      EXPECT_EQ(a.object, b.object) << cell << " " << seed;
-      EXPECT_EQ(a.place, b.place) << cell << " " << seed;
+      const Action a = choice(seed);
       changed += a.object != before[seed - 1].object || a.place != before[seed - 1].place;
     }
     EXPECT_GT(changed, 0) << "the updates changed no choice: the test is idle";

@@ -172,6 +172,23 @@ class HybridSacFiles : public ::testing::Test {
         env5_(std::make_shared<const World>(scene_, 5)),
         dir_(testing_support::tempDir("hybrid_sac_files")) {}
   Observation observe5(uint64_t seed) { return env5_.reset(seed); }
+  // What `agent` sends for an obstacle at the start of episodes 1..seeds on N = 5 boards (episodes
+  // that grasp the target are left out): the board, the object and the spot its action names.
+  struct Relocation {
+    Observation board;
+    int object;
+    ObjectXY spot;
+  };
+  std::vector<Relocation> relocations(LearningAgent& agent, int seeds) {
+    std::vector<Relocation> out;
+    for (uint64_t seed = 1; seed <= static_cast<uint64_t>(seeds); ++seed) {
+      const Observation o = observe5(seed);
+      agent.reset(seed);
+      const Action a = agent.act(o);
+      if (a.object != 0) out.push_back({o, a.object, spotOf(o, a.place[0], a.place[1])});
+    }
+    return out;
+  }
   SceneConfig scene_;
   Env env5_;
   std::string dir_;
@@ -274,19 +291,13 @@ TEST_F(HybridSacFiles, SnappedSpotsHaveAClearWayIn) {
     agent->setParam("eval_mode", 0);  // sampled: many objects and spots
     agent->setParam("snap_approach_m", approach);
     agent->initialize(5, 8);
-    int checked = 0, blocked = 0;
-    for (uint64_t seed = 1; seed <= 60; ++seed) {
-      const Observation o = observe5(seed);
-      agent->reset(seed);
-      const Action a = agent->act(o);
-      if (a.object == 0) continue;
-      ++checked;
-      const ObjectXY spot = spotOf(o, a.place[0], a.place[1]);
+    const std::vector<Relocation> moves = relocations(*agent, 60);
+    int blocked = 0;
+    for (const auto& [o, object, spot] : moves)
       for (size_t j = 0; j < o.positions.size(); ++j)
-        blocked += static_cast<int>(j) != a.object && o.positions[j].x_m < spot.x_m - 1e-6 &&
+        blocked += static_cast<int>(j) != object && o.positions[j].x_m < spot.x_m - 1e-6 &&
                    std::abs(o.positions[j].y_m - spot.y_m) < width - 1e-6;
-    }
-    ASSERT_GT(checked, 30);
+    ASSERT_GT(moves.size(), 30u);
     if (approach > 0)
       EXPECT_EQ(blocked, 0);
     else
@@ -434,18 +445,12 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepTheirDistanceToTheSideWalls) {
     agent->setParam("log_std_min", 1);  // wide draws: tanh puts many at the place bounds
     agent->setParam("log_std_max", 2);
     agent->initialize(5, 8);
-    int checked = 0, near_wall = 0;
-    for (uint64_t seed = 1; seed <= 80; ++seed) {
-      const Observation o = observe5(seed);
-      agent->reset(seed);
-      const Action a = agent->act(o);
-      if (a.object == 0) continue;
-      ++checked;
-      const ObjectXY spot = spotOf(o, a.place[0], a.place[1]);
+    const std::vector<Relocation> moves = relocations(*agent, 80);
+    int near_wall = 0;
+    for (const auto& [o, object, spot] : moves)
       near_wall +=
           std::min(spot.y_m - o.workspace_y_min_m, o.workspace_y_max_m - spot.y_m) < wall - 1e-9;
-    }
-    ASSERT_GT(checked, 40);
+    ASSERT_GT(moves.size(), 40u);
     if (w > 0)
       EXPECT_EQ(near_wall, 0);
     else
@@ -537,19 +542,24 @@ TEST_F(HybridSacFiles, DamagedMissingAndForeignFilesAreRefusedWithOneLine) {
 // its view (the nearest to the robot, or to the target's way in) as the source saw a world of
 // those objects alone.
 TEST_F(HybridSacFiles, AModelOfASmallerNStartsARunActingAsItDid) {
-  for (double order : {0, 1}) {
-    auto source = makeLearned("hybrid_sac");
-    source->setParam("snap_spot", 0);
-    source->setParam("eval_mode", 1);
-    source->setParam("obstacle_order", order);
+  // Deterministic agents (argmax, no snap) in one obstacle order: N = 3 saved, N = 5 from it.
+  const auto deterministic = [](double order) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("snap_spot", 0);
+    agent->setParam("eval_mode", 1);
+    agent->setParam("obstacle_order", order);
+    return agent;
+  };
+  const auto sourceAndStarted = [&](double order) {
+    auto source = deterministic(order), started = deterministic(order);
     source->initialize(3, 7);
     source->save(dir_ + "/n03.pt");
-    auto started = makeLearned("hybrid_sac");
-    started->setParam("snap_spot", 0);
-    started->setParam("eval_mode", 1);
-    started->setParam("obstacle_order", order);
     started->initialize(5, 1);
     started->startFrom(dir_ + "/n03.pt");
+    return std::pair{std::move(source), std::move(started)};
+  };
+  for (double order : {0, 1}) {
+    auto [source, started] = sourceAndStarted(order);
     for (uint64_t seed = 1; seed <= 20; ++seed) {
       const Observation o5 = observe5(seed);
       std::vector<int> view = {0, 1, 2, 3, 4};
@@ -571,20 +581,9 @@ TEST_F(HybridSacFiles, AModelOfASmallerNStartsARunActingAsItDid) {
       }
     }
   }
-  auto source = makeLearned("hybrid_sac");
-  source->setParam("snap_spot", 0);
-  source->setParam("eval_mode", 1);
-  source->initialize(3, 7);
-  source->save(dir_ + "/n03.pt");
-  auto started = makeLearned("hybrid_sac");
-  started->setParam("snap_spot", 0);
-  started->setParam("eval_mode", 1);
-  started->initialize(5, 1);
-  started->startFrom(dir_ + "/n03.pt");
+  auto [source, started] = sourceAndStarted(1);
   // Without it the run's own seed decides: another first action somewhere.
-  auto fresh = makeLearned("hybrid_sac");
-  fresh->setParam("snap_spot", 0);
-  fresh->setParam("eval_mode", 1);
+  auto fresh = deterministic(1);
   fresh->initialize(5, 1);
   fresh->reset(1);
   started->reset(1);
