@@ -48,10 +48,10 @@
 // that distance from the shelf's side walls.
 //
 // Curriculum over N (startFrom, `ortamp train --init-from`): the networks of a smaller N are
-// embedded so that they act on the target and the nearest obstacles as they did, the farther
-// obstacles neither seen nor chosen. The shipped N = 15 model is the N = 5 model embedded so;
-// fine-tuning it at N = 15 lost its success (results/README.md). actor_delay holds the actor
-// while the critics of such a run learn.
+// embedded so that they act on the target and the first obstacles of their view (the nearest the
+// target's way in) as they did, the others neither seen nor chosen. The shipped N = 15 model is the
+// N = 5 model embedded so; fine-tuning it at N = 15 lost its success (results/README.md).
+// actor_delay holds the actor while the critics of such a run learn.
 //
 // The defaults live in agents/hybrid_sac.json, the same for every N as in the paper; `--param`
 // overrides any of them.
