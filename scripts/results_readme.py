@@ -632,10 +632,11 @@ commit 9c36937 (all 450 episodes the same: outcomes, attempts, failure causes). 
 candidates to the edges' segments (still exact) made the snap no faster (9.9 us) and was not
 kept. Now act takes {figure('BM_HybridSacAct/15/1/1')} at N = 15 and
 {figure('BM_HybridSacAct/5/1/1')} at N = 5, the forward alone {figure('BM_HybridSacAct/15/1/0')}
-at N = 15 (the way-in order's sort included): on the benchmark's one board the untrained network
-now moves another object, whose snap searches longer, and the wall margin lengthens it too (in
-one build, 6.6 us with neither, 16.0 us with the order alone, 11.0 us with the margin alone,
-18.8 us with both). Within the 50 us target either way. Tried and not kept: keeping the spot out of the
+at N = 15 (the way-in order's sort included), over 16 boards: the benchmark cycles through them
+since the snap's search depends on the board and on the object moved. On the one board it timed
+before, the untrained network in the way-in order moves another object, whose snap searches
+longer, and the wall margin lengthens it too (in one build, 6.6 us with neither, 16.0 us with the
+order alone, 11.0 us with the margin alone, 18.8 us with both). Within the 50 us target. Tried and not kept: keeping the spot out of the
 target's own way in as well (in front of the target within 0.08 or 0.11 m of its line): with the
 way-in strips and the probe models, 92 / 56 / 2 % and 92 / 50 / 2 % on validation against
 94 / 58 / 2 % without it; without the strips, on the models of commit d97fca7, 92 / 42 / 2 %

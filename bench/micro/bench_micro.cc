@@ -201,10 +201,11 @@ void timeUpdates(benchmark::State& state, const std::string& name, int n,
   for (auto _ : state) benchmark::DoNotOptimize(learned.learn());
 }
 
-// hybrid_sac's act: one actor forward on a 2N state (weights as initialised: the cost does not
-// depend on their values), and the snap of its spot when the object chosen is not the target.
-// Arg 0: N; arg 1: eval_mode (1 argmax, 0 sample); arg 2: snap_spot (1 shipped, 0 the forward
-// alone).
+// hybrid_sac's act: one actor forward on a 2N state (weights as initialised: the cost of the
+// forward does not depend on their values), and the snap of its spot when the object chosen is
+// not the target. The snap's search depends on the board and on the object chosen, so the calls
+// cycle through 16 boards. Arg 0: N; arg 1: eval_mode (1 argmax, 0 sample); arg 2: snap_spot (1
+// shipped, 0 the forward alone).
 void BM_HybridSacAct(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   std::unique_ptr<ortamp::Agent> agent =
@@ -212,9 +213,14 @@ void BM_HybridSacAct(benchmark::State& state) {
                        {{"eval_mode", static_cast<double>(state.range(1))},
                         {"snap_spot", static_cast<double>(state.range(2))}});
   ortamp::Env env(std::make_shared<const ortamp::World>(scene(), n));
-  const ortamp::Observation obs = env.reset(3);
-  agent->reset(1);
-  for (auto _ : state) benchmark::DoNotOptimize(agent->act(obs));
+  std::vector<ortamp::Observation> boards;
+  for (uint64_t seed = 1; seed <= 16; ++seed) boards.push_back(env.reset(seed));
+  size_t next = 0;
+  for (auto _ : state) {
+    agent->reset(1);  // a fresh episode: eval_mode 3 remembers nothing from another board
+    benchmark::DoNotOptimize(agent->act(boards[next]));
+    next = (next + 1) % boards.size();
+  }
 }
 BENCHMARK(BM_HybridSacAct)
     ->Args({15, 1, 1})
