@@ -2,8 +2,8 @@
 # A curriculum over N for the learned agents, measured with the shipped models: the model for a
 # smaller N used for N = 10 or 15 as it is (`ortamp train --steps 0 --init-from`): dore's
 # networks do not depend on N; hybrid_sac's actor is embedded so that it acts on the target and
-# the obstacles nearest its way in as at its own N. Against the shipped model of that N (whatever it was
-# made from: train_run.json says). Scored on the two validation sets (scripts/validation_sets.sh,
+# the obstacles nearest its way in as at its own N. Against the shipped model of that N (whatever
+# it was made from: train_run.json says). Scored on the two validation sets (scripts/validation_sets.sh,
 # the same as eval_modes.sh's: 50 per N from seed 7, 150 per N from seed 8), never on
 # bench/instances.
 # Writes results/curriculum/{validation/, validation8/, AGENT_from_nSS/, val_*/, val8_*/,
