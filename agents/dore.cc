@@ -57,6 +57,7 @@
 #include "agents/dore_grid.h"
 #include "agents/learning/hyperparameters.h"
 #include "agents/learning/learning_agent.h"
+#include "agents/learning/plain_forward.h"
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
 #include "sim/errors.h"
@@ -104,25 +105,31 @@ TORCH_MODULE(GridQNet);
 
 // GridQNet's forward without LibTorch, for act: on a 4 x 9 grid LibTorch's per-call overhead was
 // most of act's time. Cells are stored cell-major (all channels of one cell together) and each
-// weight transposed, so every layer adds one input's weight column to all outputs of a cell (a
-// loop that vectorises) and skips inputs that are 0. The sums run in another order than
-// LibTorch's, so the values agree to rounding (tests/test_dore.cc), not bit for bit.
+// weight transposed, so every layer adds one input's weight column to all outputs of a cell
+// (learning::addInputColumns). The sums run in another order than LibTorch's convolutions, so
+// the values agree to rounding (checked at every copy, and tests/test_dore.cc), not bit for bit.
 class PlainGridQNet {
  public:
   static PlainGridQNet from(GridQNet& net) {
     PlainGridQNet p;
-    const auto param = [&](const std::string& name) {
-      const Tensor t = net->named_parameters()[name].detach().contiguous();
-      return std::vector<float>(t.data_ptr<float>(), t.data_ptr<float>() + t.numel());
+    const auto params = net->named_parameters();
+    const auto param = [&](const std::string& name) { return learning::floatsOf(params[name]); };
+    // [out][in] (a Linear, or a 1 x 1 convolution) -> [in][out].
+    const auto transposed = [&](const std::string& name) {
+      return learning::floatsOf(params[name].flatten(1).t());
     };
-    const auto sizes = net->named_parameters()["conv1.weight"].sizes();
-    p.channels_ = static_cast<int>(sizes[0]);
-    p.in_channels_ = static_cast<int>(sizes[1]);
-    p.conv1_ = Conv3x3(param("conv1.weight"), param("conv1.bias"), p.in_channels_, p.channels_);
-    p.conv2_ = Conv3x3(param("conv2.weight"), param("conv2.bias"), p.channels_, p.channels_);
-    p.summary_w_ = transposed(param("summary.weight"), p.channels_, 2 * p.channels_);
+    // [out][in][ky][kx] -> [ky][kx][in][out].
+    const auto conv = [&](const std::string& name) {
+      return Conv3x3(learning::floatsOf(params[name + ".weight"].permute({2, 3, 1, 0})),
+                     param(name + ".bias"), static_cast<int>(params[name + ".weight"].size(1)));
+    };
+    p.channels_ = static_cast<int>(params["conv1.weight"].size(0));
+    p.in_channels_ = static_cast<int>(params["conv1.weight"].size(1));
+    p.conv1_ = conv("conv1");
+    p.conv2_ = conv("conv2");
+    p.summary_w_ = transposed("summary.weight");
     p.summary_b_ = param("summary.bias");
-    p.head1_w_ = transposed(param("head1.weight"), p.channels_, 2 * p.channels_);
+    p.head1_w_ = transposed("head1.weight");
     p.head1_b_ = param("head1.bias");
     p.head2_w_ = param("head2.weight");
     p.head2_b_ = param("head2.bias")[0];
@@ -150,16 +157,18 @@ class PlainGridQNet {
       }
     for (int o = 0; o < c; ++o) pooled[static_cast<size_t>(o)] /= static_cast<float>(cells);
     std::vector<float> summary(summary_b_);
-    addColumns(summary_w_.data(), pooled.data(), 2 * c, c, summary.data());
+    learning::addInputColumns(summary_w_.data(), pooled.data(), 2 * c, c, summary.data());
     for (float& v : summary) v = v > 0 ? v : 0;
     // head1 on [h, summary] per cell: the summary's part is the same for every cell.
     std::vector<float> shared(head1_b_);
-    addColumns(&head1_w_[static_cast<size_t>(c * c)], summary.data(), c, c, shared.data());
+    learning::addInputColumns(&head1_w_[static_cast<size_t>(c * c)], summary.data(), c, c,
+                              shared.data());
     q->resize(static_cast<size_t>(cells));
     std::vector<float> hidden(static_cast<size_t>(c));
     for (int k = 0; k < cells; ++k) {
       hidden = shared;
-      addColumns(head1_w_.data(), &h2_[static_cast<size_t>(k * c)], c, c, hidden.data());
+      learning::addInputColumns(head1_w_.data(), &h2_[static_cast<size_t>(k * c)], c, c,
+                                hidden.data());
       float v = head2_b_;
       for (int o = 0; o < c; ++o)
         v += head2_w_[static_cast<size_t>(o)] * (hidden[o] > 0 ? hidden[o] : 0);
@@ -168,36 +177,15 @@ class PlainGridQNet {
   }
 
  private:
-  // weight [rows_out, cols_in] (LibTorch's) -> [cols_in, rows_out].
-  static std::vector<float> transposed(const std::vector<float>& w, int out, int in) {
-    std::vector<float> t(w.size());
-    for (int o = 0; o < out; ++o)
-      for (int i = 0; i < in; ++i)
-        t[static_cast<size_t>(i * out + o)] = w[static_cast<size_t>(o * in + i)];
-    return t;
-  }
-  // y[0..out) += sum_i x[i] * wt[i][0..out), skipping x[i] = 0.
-  static void addColumns(const float* wt, const float* x, int in, int out, float* y) {
-    for (int i = 0; i < in; ++i) {
-      const float xi = x[i];
-      if (xi == 0) continue;
-      const float* w = wt + static_cast<size_t>(i * out);
-      for (int o = 0; o < out; ++o) y[o] += xi * w[o];
-    }
-  }
-
-  // A 3 x 3 convolution with padding 1 and a ReLU, on cell-major data.
+  // A 3 x 3 convolution with padding 1 and a ReLU, on cell-major data; its weight laid out
+  // [ky][kx][in][out].
   struct Conv3x3 {
     Conv3x3() = default;
-    Conv3x3(const std::vector<float>& w, std::vector<float> bias, int in, int out)
-        : in_(in), out_(out), bias_(std::move(bias)), wt_(w.size()) {
-      // [out][in][ky][kx] -> [ky * 3 + kx][in][out]
-      for (int o = 0; o < out; ++o)
-        for (int i = 0; i < in; ++i)
-          for (int k = 0; k < 9; ++k)
-            wt_[static_cast<size_t>((k * in + i) * out + o)] =
-                w[static_cast<size_t>((o * in + i) * 9 + k)];
-    }
+    Conv3x3(std::vector<float> weight, std::vector<float> bias, int in)
+        : in_(in),
+          out_(static_cast<int>(bias.size())),
+          bias_(std::move(bias)),
+          wt_(std::move(weight)) {}
     void apply(const std::vector<float>& x, int rows, int cols, std::vector<float>* y) const {
       y->resize(static_cast<size_t>(rows * cols * out_));
       for (int r = 0; r < rows; ++r)
@@ -210,14 +198,9 @@ class PlainGridQNet {
             for (int kx = 0; kx < 3; ++kx) {
               const int cc = col + kx - 1;
               if (cc < 0 || cc >= cols) continue;
-              const float* src = &x[static_cast<size_t>((rr * cols + cc) * in_)];
-              const float* w = &wt_[static_cast<size_t>((ky * 3 + kx) * in_ * out_)];
-              for (int i = 0; i < in_; ++i) {
-                const float s = src[i];
-                if (s == 0) continue;
-                const float* wi = w + i * out_;
-                for (int o = 0; o < out_; ++o) acc[o] += s * wi[o];
-              }
+              learning::addInputColumns(&wt_[static_cast<size_t>((ky * 3 + kx) * in_ * out_)],
+                                        &x[static_cast<size_t>((rr * cols + cc) * in_)], in_, out_,
+                                        acc);
             }
           }
           for (int o = 0; o < out_; ++o) acc[o] = acc[o] > 0 ? acc[o] : 0;  // ReLU
@@ -485,7 +468,6 @@ class Dore : public LearningAgent {
     return *eps_start_ + t * (*eps_end_ - *eps_start_);
   }
 
-  // Q-values of one image through `net` (no graph), into `out`.
   // Copies the weights for act, then checks an invariant on a probe image: the plain forward is
   // LibTorch's, to rounding.
   void refreshPlain() {
@@ -518,7 +500,8 @@ class Dore : public LearningAgent {
     }
   }
 
-  // With `plain`, through that copy of it (act) instead of LibTorch (training).
+  // Q-values of one image through `net` (no graph), into `out`; with `plain`, through that copy
+  // of it (act) instead of LibTorch (training).
   void qValues(GridQNet& net, PlainGridQNet* plain, const dore::Grid& g,
                const std::vector<ObjectXY>& objects, int chosen, std::vector<float>* out) {
     const int channels = dore::imageChannels(chosen >= 0);

@@ -71,6 +71,7 @@
 #include "agents/hybrid_sac_losses.h"
 #include "agents/learning/hyperparameters.h"
 #include "agents/learning/learning_agent.h"
+#include "agents/learning/plain_forward.h"
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
 #include "agents/obstacle_order.h"
@@ -130,24 +131,15 @@ TORCH_MODULE(Actor);
 struct PlainActor {
   struct Layer {
     int inputs = 0, outputs = 0;
-    // inputs x outputs, row-major: LibTorch's Linear weight transposed, so that one input adds a
-    // contiguous column to every output. The outputs are independent, so that loop vectorises
-    // (a dot product per output is a chain of dependent adds), and an input of 0 (a ReLU that
-    // is off, about half of them) is skipped. Each output still sums w[o][i] x[i] over i in
-    // ascending order from 0 and adds its bias last, as the dot-product loop did: the same
-    // floats, bit for bit.
+    // inputs x outputs, row-major: LibTorch's Linear weight transposed (plain_forward.h). Each
+    // output sums w[o][i] x[i] over i in ascending order from 0 and adds its bias last, as the
+    // dot-product loop did: the same floats, bit for bit.
     std::vector<float> weight_t;
     std::vector<float> bias;
     void apply(const std::vector<float>& x, std::vector<float>* y) const {
       y->assign(static_cast<size_t>(outputs), 0.0f);
-      float* __restrict sum = y->data();
-      for (int i = 0; i < inputs; ++i) {
-        const float xi = x[static_cast<size_t>(i)];
-        if (xi == 0) continue;
-        const float* __restrict w =
-            weight_t.data() + static_cast<size_t>(i) * static_cast<size_t>(outputs);
-        for (int o = 0; o < outputs; ++o) sum[o] += w[o] * xi;
-      }
+      float* sum = y->data();
+      learning::addInputColumns(weight_t.data(), x.data(), inputs, outputs, sum);
       for (int o = 0; o < outputs; ++o) sum[o] = bias[static_cast<size_t>(o)] + sum[o];
     }
   };
@@ -162,12 +154,11 @@ struct PlainActor {
     const std::vector<Tensor> p = actor.parameters();
     const auto layer = [&](size_t k) {
       Layer l;
-      const Tensor w = p[2 * k].contiguous(), b = p[2 * k + 1].contiguous();
+      const Tensor& w = p[2 * k];
       l.outputs = static_cast<int>(w.size(0));
       l.inputs = static_cast<int>(w.size(1));
-      const Tensor w_t = w.t().contiguous();
-      l.weight_t.assign(w_t.data_ptr<float>(), w_t.data_ptr<float>() + w_t.numel());
-      l.bias.assign(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
+      l.weight_t = learning::floatsOf(w.t());
+      l.bias = learning::floatsOf(p[2 * k + 1]);
       return l;
     };
     PlainActor a;
@@ -349,9 +340,8 @@ class HybridSac : public LearningAgent {
     const int object =
         static_cast<int>(std::find(view_.begin(), view_.end(), a.object) - view_.begin());
     assert(object < num_objects_);
-    std::vector<int> next_view;
     replay_.add(state, object, c, static_cast<float>(reward),
-                viewOf(next, &next_view, &next_state_), terminal);
+                viewOf(next, &next_view_, &next_state_), terminal);
     ++env_steps_;
   }
 
@@ -867,7 +857,7 @@ class HybridSac : public LearningAgent {
   PlainActor plain_;
   bool plain_stale_ = true;
   std::vector<float> h_, tmp_, logits_, mean_, log_std_, probs_;  // act's buffers, reused
-  std::vector<int> view_;                       // viewOf's last order (view -> observation index)
+  std::vector<int> view_, next_view_;  // viewOf's orders (view -> observation index): act's, next's
   std::vector<float> view_state_, next_state_;  // viewOf's reordered states
 };
 
