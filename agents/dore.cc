@@ -40,6 +40,9 @@
 // masked (the next best is tried instead of repeating it until M_a). With mask_revisits = 1 (the
 // default) so is every choice made in a state met earlier in the episode: a greedy policy that
 // moves obstacles around in a cycle (every step a success) would otherwise repeat it until M_a.
+// With place_in_cell = 1 (the default) a cell whose centre is not clear but which has room takes
+// the object at its clear point nearest the centre (dore::placementSpot): at N = 15 few centres
+// are clear, every relocation was masked and the target was tried again until M_a.
 // The defaults live in agents/dore.json; `--param` overrides any of them.
 #include <nlohmann/json.hpp>
 
@@ -255,6 +258,9 @@ class Dore : public LearningAgent {
     ORTAMP_DORE_PARAM(corridor_m,
                       "placement cells stay this far to either side of the target's way in (m; "
                       "0: anywhere)");
+    ORTAMP_DORE_PARAM(place_in_cell,
+                      "act: 0 an object goes to its cell's centre; 1 to the clear spot nearest "
+                      "the centre within the cell when the centre is not clear (training: 0)");
     ORTAMP_DORE_PARAM(conv_channels, "channels of each convolution of both Q-networks");
     ORTAMP_DORE_PARAM(gamma, "discount factor");
     ORTAMP_DORE_PARAM(lr, "Adam learning rate of both Q-networks");
@@ -285,9 +291,12 @@ class Dore : public LearningAgent {
   // ---- acting ----
 
   Action act(const Observation& obs) override {
-    const dore::Grid g = gridFor(obs);
-    const double rule = *mask_revisits_;
+    dore::Grid g = gridFor(obs);
+    const double rule = *mask_revisits_, in_cell = *place_in_cell_;
     if (rule != 0 && rule != 1) throw UserError("dore: mask_revisits must be 0 or 1");
+    if (in_cell != 0 && in_cell != 1) throw UserError("dore: place_in_cell must be 0 or 1");
+    // An evaluation rule, like mask_revisits: training keeps to cell centres.
+    g.place_in_cell = in_cell == 1;
     // After a failed step the state is the one the failed choice was made in; after a cycle of
     // relocations it is one met earlier (mask_revisits = 1). Either way, mask what was chosen
     // there.
@@ -382,8 +391,9 @@ class Dore : public LearningAgent {
     const learning::FileHeader h = learning::openArchive(a, path, {"model", kAgentName, 0});
     std::string params;
     learning::readOrFail(path, [&] { params = learning::readString(a, "params"); });
-    // How to act is an evaluation choice: the agent's default or --param, not the file's.
-    learning::paramsFromJson(*this, params, path, {"mask_revisits"});
+    // How to act and where in a cell to place are evaluation choices: the agent's default or
+    // --param, not the file's.
+    learning::paramsFromJson(*this, params, path, {"mask_revisits", "place_in_cell"});
     build(h.num_objects);
     num_objects_ = 0;
     learning::loadModule(*q_object_, a, "q_object", path);
@@ -560,7 +570,10 @@ class Dore : public LearningAgent {
     const double base = baseUnit(obs, obs.base_nominal_x_m);
     a.base = {base, base};
     if (c.place_cell >= 0) {
-      const ObjectXY spot = g.cellCentre(c.place_cell);
+      const std::optional<ObjectXY> in_cell =
+          dore::placementSpot(g, obs.positions, c.object, c.place_cell);
+      assert(in_cell && "choose picks placement cells that have a spot");
+      const ObjectXY spot = *in_cell;
       a.place = {toUnit(spot.x_m, obs.place_x_min_m, obs.place_x_max_m),
                  toUnit(spot.y_m, obs.place_y_min_m, obs.place_y_max_m)};
     }
@@ -672,9 +685,9 @@ class Dore : public LearningAgent {
     last_.alpha_c = epsilon();
   }
 
-  double *cell_m_, *placement_gap_m_, *corridor_m_, *conv_channels_, *gamma_, *lr_, *batch_size_,
-      *replay_capacity_, *learning_starts_, *updates_per_step_, *target_update_steps_, *eps_start_,
-      *eps_end_, *eps_decay_steps_, *mask_revisits_;
+  double *cell_m_, *placement_gap_m_, *corridor_m_, *place_in_cell_, *conv_channels_, *gamma_, *lr_,
+      *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *target_update_steps_,
+      *eps_start_, *eps_end_, *eps_decay_steps_, *mask_revisits_;
 
   int num_objects_ = 0;
   double model_cell_m_ = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/clear_spot.h"
 #include "sim/errors.h"
 
 namespace ortamp::dore {
@@ -99,23 +100,35 @@ std::vector<char> objectMask(const Grid& g, const std::vector<ObjectXY>& objects
   return mask;
 }
 
-std::vector<char> placementMask(const Grid& g, const std::vector<ObjectXY>& objects, int chosen) {
-  std::vector<char> mask(static_cast<size_t>(g.cells()), 0);
+std::optional<ObjectXY> placementSpot(const Grid& g, const std::vector<ObjectXY>& objects,
+                                      int chosen, int cell) {
   const double apart = 2 * g.object_radius_m + g.placement_gap_m;
   const double eps = 1e-9;
-  for (int cell = 0; cell < g.cells(); ++cell) {
-    const ObjectXY c = g.cellCentre(cell);
-    if (c.x_m < g.place_x_min_m - eps || c.x_m > g.place_x_max_m + eps ||
-        c.y_m < g.place_y_min_m - eps || c.y_m > g.place_y_max_m + eps)
-      continue;
-    bool free = true;
-    for (size_t i = 0; i < objects.size() && free; ++i) {
-      const double d = std::hypot(c.x_m - objects[i].x_m, c.y_m - objects[i].y_m);
-      // eps: a spot exactly at the gap is clear (cell centres carry rounding).
-      free = static_cast<int>(i) == chosen ? d >= 2 * g.object_radius_m - eps : d >= apart - eps;
-    }
-    mask[static_cast<size_t>(cell)] = free ? 1 : 0;
+  const ObjectXY c = g.cellCentre(cell);
+  if (c.x_m < g.place_x_min_m - eps || c.x_m > g.place_x_max_m + eps ||
+      c.y_m < g.place_y_min_m - eps || c.y_m > g.place_y_max_m + eps)
+    return std::nullopt;
+  bool free = true;
+  for (size_t i = 0; i < objects.size() && free; ++i) {
+    const double d = std::hypot(c.x_m - objects[i].x_m, c.y_m - objects[i].y_m);
+    // eps: a spot exactly at the gap is clear (cell centres carry rounding).
+    free = static_cast<int>(i) == chosen ? d >= 2 * g.object_radius_m - eps : d >= apart - eps;
   }
+  if (free) return c;
+  if (!g.place_in_cell) return std::nullopt;
+  const double half = 0.5 * g.cell_m;
+  const SpotBox in_cell{
+      std::max(c.x_m - half, g.place_x_min_m), std::min(c.x_m + half, g.place_x_max_m),
+      std::max(c.y_m - half, g.place_y_min_m), std::min(c.y_m + half, g.place_y_max_m)};
+  if (!(in_cell.x_min_m <= in_cell.x_max_m && in_cell.y_min_m <= in_cell.y_max_m))
+    return std::nullopt;
+  return nearestClearSpot(objects, c, apart, in_cell);
+}
+
+std::vector<char> placementMask(const Grid& g, const std::vector<ObjectXY>& objects, int chosen) {
+  std::vector<char> mask(static_cast<size_t>(g.cells()), 0);
+  for (int cell = 0; cell < g.cells(); ++cell)
+    mask[static_cast<size_t>(cell)] = placementSpot(g, objects, chosen, cell) ? 1 : 0;
   if (g.corridor_m > 0) {
     const ObjectXY& t = objects[0];
     std::vector<char> outside = mask;

@@ -18,6 +18,7 @@
 // the replay buffer stores states, not images.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "sim/env.h"
@@ -34,6 +35,9 @@ struct Grid {
   double object_radius_m = 0;
   double placement_gap_m = 0;  // free gap a placement keeps to every other object
   double corridor_m = 0;  // half-width of the target's way in kept free of placements (0: none)
+  // Where in a placement cell the object goes: false, its centre only; true, the centre or, when
+  // that is not clear, the clear spot nearest to it inside the cell (placementSpot).
+  bool place_in_cell = false;
 
   int cells() const { return rows * cols; }
   // Throws UserError for a cell size that is not positive or gives more than 4096 cells, a negative
@@ -63,12 +67,20 @@ int objectInCell(const Grid& g, const std::vector<ObjectXY>& objects, int cell);
 // Which object may be chosen: the cells holding an object's centre.
 std::vector<char> objectMask(const Grid& g, const std::vector<ObjectXY>& objects);
 
-// Where object `chosen` may go: cell centres inside the placement range, clear of every other
-// object by 2 r + placement_gap_m, and not within 2 r of where it stands (a move that moves
-// nothing); with corridor_m > 0 also not in the target's way in (in front of the target's centre,
-// less than corridor_m from its line along x), unless that leaves no free cell (the agent's
-// masking of cells already tried comes after, so a state whose cells outside the corridor were
-// all tried moves on to another object). May be all zeros.
+// Where in `cell` object `chosen` goes, or nullopt when nowhere: the cell's centre when it is
+// inside the placement range, clear of every other object by 2 r + placement_gap_m and not within
+// 2 r of where the object stands (a move that moves nothing). Otherwise, with place_in_cell and
+// the centre inside the range, the point of the cell (within the range) nearest to the centre
+// that keeps 2 r + placement_gap_m to every object, the one moved included (sim/clear_spot.h).
+// On a crowded board (N = 15) few cell centres are clear though most cells have room.
+std::optional<ObjectXY> placementSpot(const Grid& g, const std::vector<ObjectXY>& objects,
+                                      int chosen, int cell);
+
+// Where object `chosen` may go: the cells with a placementSpot; with corridor_m > 0 also not in
+// the target's way in (the cell's centre in front of the target's centre, less than corridor_m
+// from its line along x), unless that leaves no free cell (the agent's masking of cells already
+// tried comes after, so a state whose cells outside the corridor were all tried moves on to
+// another object). May be all zeros.
 std::vector<char> placementMask(const Grid& g, const std::vector<ObjectXY>& objects, int chosen);
 
 }  // namespace ortamp::dore

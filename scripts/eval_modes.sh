@@ -5,7 +5,8 @@
 #   object not chosen there yet.
 #   dore, mask_revisits 0: greedy, a failed choice masked; 1: every choice made in a state met
 #   earlier masked; each with corridor_m 0 (no corridor) and 0.11 m (placements kept out of the
-#   target's way in).
+#   target's way in); these with place_in_cell 1 (a blocked cell centre moved to the cell's
+#   nearest clear point), and the shipped rules with place_in_cell 0 (cell centres only).
 # The choice is made on the two validation sets of scripts/validation_sets.sh (screened like the
 # kept sets, drawn from other seeds: 50 per N from seed 7 and 150 per N from seed 8), and shown
 # on the kept sets too.
@@ -43,13 +44,16 @@ echo "set,eval_mode,N,successes,episodes,success_rate" > "$out/summary.csv.tmp"
 for mode in 0 1 2 3; do
   measure hybrid_sac "mode$mode" "$mode" "$out/summary.csv.tmp" "eval_mode=$mode"
 done
-echo "set,mask_revisits,corridor_m,N,successes,episodes,success_rate" > "$out/dore_summary.csv.tmp"
+echo "set,mask_revisits,corridor_m,place_in_cell,N,successes,episodes,success_rate" \
+  > "$out/dore_summary.csv.tmp"
 for mask in 0 1; do
   for corridor in 0 0.11; do
-    measure dore "dore_mask${mask}_corridor$corridor" "$mask,$corridor" "$out/dore_summary.csv.tmp" \
-      "mask_revisits=$mask" "corridor_m=$corridor"
+    measure dore "dore_mask${mask}_corridor$corridor" "$mask,$corridor,1" \
+      "$out/dore_summary.csv.tmp" "mask_revisits=$mask" "corridor_m=$corridor" "place_in_cell=1"
   done
 done
+measure dore "dore_mask1_corridor0.11_centres" "1,0.11,0" "$out/dore_summary.csv.tmp" \
+  "mask_revisits=1" "corridor_m=0.11" "place_in_cell=0"
 mv "$out/summary.csv.tmp" "$out/summary.csv"
 mv "$out/dore_summary.csv.tmp" "$out/dore_summary.csv"
 rm -f "$out/stderr.log"

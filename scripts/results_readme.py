@@ -347,13 +347,17 @@ if os.path.exists(dore_rules_path):
              "failed choice until the state changes; 1 masks every choice made in a state met "
              "earlier in the episode, so a cycle of relocations is not followed round again. "
              "`corridor_m` keeps placement cells out of the target's way in (in front of it, within "
-             "that distance of its line), unless no other cell is free. The bench uses "
-             f"`mask_revisits` = {number(dparams.get('mask_revisits'))} and `corridor_m` = "
-             f"{number(dparams.get('corridor_m'))} m:" if dparams else
+             "that distance of its line), unless no other cell is free. `place_in_cell` 0 puts "
+             "an object on its cell's centre, so a cell is free only when its centre is clear; 1 "
+             "moves a blocked centre to the cell's nearest clear point (the cell is free when it "
+             "has one). The bench uses "
+             f"`mask_revisits` = {number(dparams.get('mask_revisits'))}, `corridor_m` = "
+             f"{number(dparams.get('corridor_m'))} m and `place_in_cell` = "
+             f"{number(dparams.get('place_in_cell'))}:" if dparams else
              "**How DORE acts at evaluation time** (`scripts/eval_modes.sh`):",
              "",
-             rules_table(dr, ("mask_revisits", "corridor_m"),
-                         lambda rule: f"{rule[0]} | {rule[1]} m")]
+             rules_table(dr, ("mask_revisits", "corridor_m", "place_in_cell"),
+                         lambda rule: f"{rule[0]} | {rule[1]} m | {rule[2]}")]
     dore_act_paragraph = "\n".join(lines)
 eval_default = summary.get("params", {}).get("hybrid_sac", {}).get("eval_mode", "?")
 if isinstance(eval_default, float) and eval_default.is_integer():

@@ -137,6 +137,34 @@ TEST_F(DoreGrid, PlacementMaskKeepsTheGapToOtherObjects) {
   EXPECT_FALSE(dore::placementMask(wide_gap, board, 1)[12]);
 }
 
+// An obstacle 0.03 m beside cell 13's centre (along +y) blocks the centre (2r + gap = 0.08 m).
+// With place_in_cell the object goes to the cell's nearest clear point instead: on the cell's
+// -y edge (0.04 m from the centre, so 0.07 m from the obstacle along y), where the 0.08 m circle
+// crosses it, sqrt(0.08^2 - 0.07^2) m along x from the centre. A cell whose every point is within
+// 0.08 m of an obstacle (one on cell 22's centre: the corners are 0.057 m away) has no spot.
+TEST_F(DoreGrid, PlaceInCellFindsTheNearestClearPointOfABlockedCell) {
+  const Observation o = env_.reset(1);
+  dore::Grid g = dore::Grid::fromObservation(o, 0.08, 0.01);
+  const ObjectXY centre = g.cellCentre(13);
+  const std::vector<ObjectXY> board = {
+      g.cellCentre(31), g.cellCentre(0), {centre.x_m, centre.y_m + 0.03}, g.cellCentre(22)};
+  EXPECT_FALSE(dore::placementSpot(g, board, 1, 13).has_value());
+  EXPECT_FALSE(dore::placementMask(g, board, 1)[13]);
+  g.place_in_cell = true;
+  const std::optional<ObjectXY> spot = dore::placementSpot(g, board, 1, 13);
+  ASSERT_TRUE(spot.has_value());
+  EXPECT_NEAR(std::abs(spot->x_m - centre.x_m), std::sqrt(0.08 * 0.08 - 0.07 * 0.07), 1e-6);
+  EXPECT_NEAR(spot->y_m, centre.y_m - 0.04, 1e-9);
+  for (const ObjectXY& b : board)
+    EXPECT_GE(std::hypot(spot->x_m - b.x_m, spot->y_m - b.y_m), 0.08 - 1e-12);
+  EXPECT_TRUE(dore::placementMask(g, board, 1)[13]);
+  EXPECT_FALSE(dore::placementSpot(g, board, 1, 22).has_value());
+  // A clear centre stays the spot.
+  const ObjectXY clear = *dore::placementSpot(g, board, 1, 5);
+  EXPECT_EQ(clear.x_m, g.cellCentre(5).x_m);
+  EXPECT_EQ(clear.y_m, g.cellCentre(5).y_m);
+}
+
 // The target on cell 31 (row 3, column 4): with corridor_m = 0.1 the cells in front of it (rows
 // 0 to 2) within 0.1 m of its line (columns 3 to 5: 0.08 m off; columns 2 and 6 are 0.16 m off)
 // are refused; beside it and behind it, and everywhere with corridor_m = 0, they are not. When
@@ -174,6 +202,9 @@ TEST_F(DoreGrid, TheAgentRefusesWhatItCannotActOn) {
   agent->initialize(10, 1);
   expectUserError([&] { agent->act(o); }, "the model is for N = 10");
   agent->initialize(5, 1);
+  agent->setParam("place_in_cell", 2);
+  expectUserError([&] { agent->act(o); }, "place_in_cell must be 0 or 1");
+  agent->setParam("place_in_cell", 1);
   agent->setParam("cell_m", 0.04);
   expectUserError([&] { agent->act(o); }, "learned on a grid of cell_m = 0.08");
 }
@@ -231,6 +262,7 @@ TEST(DorePlainNetworks, ActChoosesAsLibTorchsNetworksDo) {
     agent->setParam("learning_starts", 0);
     agent->setParam("batch_size", 4);
     agent->setParam("lr", 0.05);
+    agent->setParam("place_in_cell", 0);  // as training places: the cell centres
     agent->initialize(10, 9);
     // act's choice on episode `seed`'s first board, checked against explore's.
     const auto choice = [&](uint64_t seed) {
