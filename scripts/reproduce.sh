@@ -70,7 +70,7 @@ $ortamp play --instance tests/data/one_blocker_instance.json --actions tests/dat
 mv results/play/one_blocker_steps.jsonl.tmp results/play/one_blocker_steps.jsonl
 
 if [ "$retrain" = 1 ]; then
-  echo "== training the hybrid_sac models (about 40 minutes on 2 cores)" >&2
+  echo "== training the hybrid_sac models (about an hour on 2 cores)" >&2
   scripts/train_models.sh hybrid_sac
   echo "== training the dore models (about 5 minutes on one core)" >&2
   scripts/train_models.sh dore

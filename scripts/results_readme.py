@@ -524,9 +524,13 @@ N = 5 and N = 10, whose training success was still rising at the paper's counts 
 it is the N = 5 model embedded (below, "A curriculum over N"). The N = 5 model is the command of
 the table run afresh by this commit's code (beside the N = 10 run and, for its last 55 K steps, two
 fine-tuning probes: its wall time counts them). The N = 10 model is the run of the same command
-with `--param obstacle_order=1` and another `--out` (`train_run.json` has its command line), made
-before `agents/hybrid_sac.json` took that value as its default; its settings are the file's now,
-so the table's command repeats it. N = 5's training success over the last 100 episodes first
+with `--param obstacle_order=1` and another `--out`, made before `agents/hybrid_sac.json` took
+that value as its default, to 300 K steps (the model shipped at commit cae8520), then continued
+from its last checkpoint to 450 K (`--steps 450000 --resume`; a resumed run continues bit for
+bit, `tests/test_learning.cc`): its settings are the file's now, so the table's command repeats
+it, and its `train.log` holds both parts. The 150 K steps more gave 40 / 50 and 126 / 150 on the
+two validation sets against 40 / 50 and 119 / 150 at 300 K (relocations per successful episode
+2.33 and 2.03 against 2.17 and 2.05), so the script now runs 450 K. N = 5's training success over the last 100 episodes first
 reached 90 % at {first_reaching("hybrid_sac", "05", 90)}; in the numbering order (commit bfa0454)
 it took 102 K steps, about 12 minutes. Earlier history, each on the validation sets: N = 10 at
 60 K steps 8 % and at 150 K 20 % with commit 4f2b87b's build; N = 15 trained at the paper's 100 K
@@ -553,7 +557,8 @@ applied at evaluation too):
 | N = 5, 250 K steps, way-in order (shipped) | 48 / 50 | 148 / 150 | 93 % (90 % first at 11 K steps) |
 | N = 10, 300 K steps, numbering | 36 / 50 | 106 / 150 | 58 % |
 | N = 10, 94 K steps, way-in order | 41 / 50 | 126 / 150 | 74 % |
-| N = 10, 300 K steps, way-in order (shipped) | 40 / 50 | 119 / 150 | 81 % |
+| N = 10, 300 K steps, way-in order | 40 / 50 | 119 / 150 | 81 % |
+| N = 10, 450 K steps, way-in order (shipped) | 40 / 50 | 126 / 150 | 80 % |
 | N = 15, trained there, 92 K steps, way-in order (stopped) | 8 / 50 | 19 / 150 | 12-14 % per 10 K steps from 40 K |
 
 The first form tried kept the numbering and only moved the N_s − 1 obstacles nearest the way in to

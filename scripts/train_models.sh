@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Trains the shipped models of a learned agent (results/models/AGENT/nNN/: hybrid_sac or dore)
 # with the paper's step counts (Fig. 5: 40 K, 60 K and 100 K steps for N = 5, 10, 15), except
-# hybrid_sac's N = 5 and N = 10, which run 250 K and 300 K (their success was still rising at the
+# hybrid_sac's N = 5 and N = 10, which run 250 K and 450 K (their success was still rising at the
 # paper's counts; results/README.md), and the agent's one hyperparameter file (agents/AGENT.json).
 # Each folder keeps the exact command (command.txt), the progress lines (train.log), the
 # per-episode log (train_log.csv), the curves (curves.png) and the model. The checkpoints stay
 # beside them but are not committed (they hold the replay buffer).
-# hybrid_sac runs N = 5 on one core and N = 10 on the other (about 40 minutes on 2 cores, each
-# training with a second one beside it; the times are in results/README.md). Its N = 15 is a
+# hybrid_sac runs N = 5 on one core and N = 10 on the other (about an hour on 2 cores, each
+# training with a second one beside it for a part; the times are in results/README.md). Its N = 15 is a
 # curriculum over N: the N = 5 model's actor embedded for N = 15 (`--init-from`, `--steps 0`),
 # acting on the target and the 4 obstacles nearest its way in as at N = 5. On both validation
 # sets it beat the model trained at N = 15 and every fine-tuning of it tried
@@ -58,7 +58,7 @@ case "$agent" in
     train 15 0 --init-from "$(dir_of 5)/model.pt"
     ;;
   hybrid_sac)
-    train 10 300000 &
+    train 10 450000 &
     pid=$!
     train 5 250000
     train 15 0 --init-from "$(dir_of 5)/model.pt"
