@@ -766,6 +766,20 @@ with neither rule 36 / 30 / 4 %. Also tried and not kept: masking placement cell
 in is blocked (an object in front of the cell within 0.06 or 0.095 m of its line, the rule
 hybrid SAC's snap uses): 36 / 42 / 2 % on validation with the retrained models, no change.
 
+`place_in_cell` came from the N = 15 episodes on validation seed 8 (the shipped models, commit
+cae8520): 772 failed grasps of the target against 8 successful ones, most of them the target
+tried again and again in one state. With 15 objects on the 4 x 9 cells few cell centres keep
+0.09 m to every object, so every relocation's placement mask was empty, every object was
+masked, and the agent fell back on the target until M_a. Putting the object at the cell's clear
+point nearest its centre when the centre is blocked (`dore::placementSpot`, the nearest clear
+spot of `sim/clear_spot.h` within the cell) gave 41 / 76 / 29 of 150 on validation seed 8 and
+18 / 26 / 8 of 50 on seed 7, against 41 / 62 / 8 and 18 / 22 / 2 with cell centres only (the
+table above has the measured rows). It is a rule of act only, like `mask_revisits`: training
+keeps to the cell centres. Retraining the N = 5 model with the rule in training as well
+(`build/ortamp train --agent dore --objects 5 --steps 40000 --seed 1 --out DIR` with the rule on
+in explore) ended at 15 % training success over the last 100 episodes against 35 %, and 32 / 63 /
+28 and 17 / 20 / 6 on the two validation sets: not kept.
+
 {dore_models_table}
 
 {dore_curves_table}
