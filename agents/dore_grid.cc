@@ -122,7 +122,20 @@ std::optional<ObjectXY> placementSpot(const Grid& g, const std::vector<ObjectXY>
       std::max(c.y_m - half, g.place_y_min_m), std::min(c.y_m + half, g.place_y_max_m)};
   if (!(in_cell.x_min_m <= in_cell.x_max_m && in_cell.y_min_m <= in_cell.y_max_m))
     return std::nullopt;
-  return nearestClearSpot(objects, c, apart, in_cell);
+  // Only the objects within `apart` of the cell can rule out a point of it, and one whose circle
+  // holds the whole cell rules out all of them: the same spot as the search over every object,
+  // for a fraction of its cost (act searches every blocked cell of a mask).
+  std::vector<ObjectXY> near;
+  for (const ObjectXY& o : objects) {
+    const double dx = std::max({in_cell.x_min_m - o.x_m, 0.0, o.x_m - in_cell.x_max_m}),
+                 dy = std::max({in_cell.y_min_m - o.y_m, 0.0, o.y_m - in_cell.y_max_m});
+    if (dx * dx + dy * dy > (apart + eps) * (apart + eps)) continue;
+    const double far_x = std::max(o.x_m - in_cell.x_min_m, in_cell.x_max_m - o.x_m),
+                 far_y = std::max(o.y_m - in_cell.y_min_m, in_cell.y_max_m - o.y_m);
+    if (far_x * far_x + far_y * far_y < (apart - eps) * (apart - eps)) return std::nullopt;
+    near.push_back(o);
+  }
+  return nearestClearSpot(near, c, apart, in_cell);
 }
 
 std::vector<char> placementMask(const Grid& g, const std::vector<ObjectXY>& objects, int chosen) {
