@@ -810,7 +810,10 @@ another order than LibTorch's, so the values agree to rounding (checked at every
 450 episodes of validation seed 8 had the same outcomes, attempts and failures as with LibTorch's
 act, at about a fifth of the time per act in the bench (0.36 / 0.37 / 0.59 ms per act against
 0.08 / 0.08 / 0.11 ms at N = 5 / 10 / 15, medians, with two trainings running beside it); in
-`bench_micro` act takes {figure('BM_DoreAct/15/80/16')} at N = 15 (147 us before). Training still
+`bench_micro` act takes {figure('BM_DoreAct/15/80/16')} at N = 15 (147 us through LibTorch). That
+includes `place_in_cell`'s search of every blocked cell of a placement mask for a clear point,
+against the objects within the gap of the cell only (40.1 us without the rule at commit cae8520,
+233 us with it searching against every object at commit 83d0b03; the same spots). Training still
 runs LibTorch's networks.
 
 The networks' weights do not depend on the grid (fully convolutional), so the cost follows the
