@@ -16,7 +16,8 @@
 //     target's cell means a_d = 0 (grasp the target), another the relocation of the object there.
 //     Network 2 ("where"): one Q-value per cell, masked to cells whose centre is inside the
 //     placement range, clear of every other object by 2 r + placement_gap_m, and not where the
-//     object already stands. The gap is 0.03 m by default: the open fingers need about 21-24 mm
+//     object already stands (at act, with place_in_cell, also cells with room off the centre:
+//     see Evaluation below). The gap is 0.03 m by default: the open fingers need about 21-24 mm
 //     beside a neighbour, and with 0.01 m most failed placements were the retreat hitting one.
 //     Nor, unless no other cell is free, in the target's way in: in front of the target and less
 //     than corridor_m (0.11 m: the open gripper's half-width, 0.06 m, plus a radius and a margin)

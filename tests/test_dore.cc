@@ -12,6 +12,7 @@
 #include "agents/dore_grid.h"
 #include "agents/learning/learning_agent.h"
 #include "agents/learning/trainer.h"
+#include "sim/clear_spot.h"
 #include "sim/env.h"
 #include "sim/observation_view.h"
 #include "tests/learned_agent_support.h"
@@ -163,6 +164,81 @@ TEST_F(DoreGrid, PlaceInCellFindsTheNearestClearPointOfABlockedCell) {
   const ObjectXY clear = *dore::placementSpot(g, board, 1, 5);
   EXPECT_EQ(clear.x_m, g.cellCentre(5).x_m);
   EXPECT_EQ(clear.y_m, g.cellCentre(5).y_m);
+}
+
+// placementSpot searches a blocked cell against the objects near it only: on crowded N = 15 boards
+// its spot is, bit for bit, the nearest clear point of the cell against every object (and none
+// where that has none); a test that could pass idle is ruled out by counting the cells it moved.
+TEST(DorePlaceInCell, TheNearObjectsGiveTheSpotOfTheWholeBoard) {
+  Env env15(std::make_shared<const World>(testing_support::defaultScene(), 15));
+  int moved = 0, full = 0;
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const Observation o = env15.reset(seed);
+    dore::Grid g = dore::Grid::fromObservation(o, 0.08, 0.03);
+    g.place_in_cell = true;
+    const double apart = 2 * g.object_radius_m + g.placement_gap_m, half = 0.5 * g.cell_m;
+    for (int cell = 0; cell < g.cells(); ++cell) {
+      const ObjectXY c = g.cellCentre(cell);
+      const std::optional<ObjectXY> spot = dore::placementSpot(g, o.positions, 1, cell);
+      if (c.x_m > g.place_x_max_m || c.y_m > g.place_y_max_m) {
+        EXPECT_FALSE(spot.has_value()) << "a cell whose centre is outside the range";
+        continue;
+      }
+      if (spot && spot->x_m == c.x_m && spot->y_m == c.y_m) continue;  // a clear centre
+      const SpotBox box{
+          std::max(c.x_m - half, g.place_x_min_m), std::min(c.x_m + half, g.place_x_max_m),
+          std::max(c.y_m - half, g.place_y_min_m), std::min(c.y_m + half, g.place_y_max_m)};
+      const std::optional<ObjectXY> whole = nearestClearSpot(o.positions, c, apart, box);
+      ASSERT_EQ(spot.has_value(), whole.has_value()) << "seed " << seed << " cell " << cell;
+      if (!spot) {
+        ++full;
+        continue;
+      }
+      ++moved;
+      EXPECT_EQ(spot->x_m, whole->x_m) << "seed " << seed << " cell " << cell;
+      EXPECT_EQ(spot->y_m, whole->y_m) << "seed " << seed << " cell " << cell;
+    }
+  }
+  EXPECT_GT(moved, 20);
+  EXPECT_GT(full, 20);
+}
+
+// At N = 15 act relocates to spots that keep 2 r + gap to every other object (and 2 r to the moved
+// one's place), some of them off their cell's centre; with place_in_cell = 0 the same boards allow
+// fewer cells (an untrained agent: the rule does not depend on the weights).
+TEST(DorePlaceInCell, ActPlacesClearOfEveryObjectOnACrowdedBoard) {
+  Env env15(std::make_shared<const World>(testing_support::defaultScene(), 15));
+  auto agent = makeDore();
+  agent->initialize(15, 3);
+  int relocations = 0, off_centre = 0, cells_in = 0, cells_centre = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    const Observation o = env15.reset(seed);
+    dore::Grid g = dore::Grid::fromObservation(o, 0.08, 0.03, 0.11);
+    agent->reset(seed);
+    const Action a = agent->act(o);
+    const std::vector<char> centres = dore::placementMask(g, o.positions, 1);
+    cells_centre += static_cast<int>(std::count(centres.begin(), centres.end(), 1));
+    g.place_in_cell = true;
+    const std::vector<char> mask = dore::placementMask(g, o.positions, 1);
+    cells_in += static_cast<int>(std::count(mask.begin(), mask.end(), 1));
+    if (a.object == 0) continue;
+    ++relocations;
+    const ObjectXY spot{
+        o.place_x_min_m + 0.5 * (a.place[0] + 1) * (o.place_x_max_m - o.place_x_min_m),
+        o.place_y_min_m + 0.5 * (a.place[1] + 1) * (o.place_y_max_m - o.place_y_min_m)};
+    const ObjectXY centre = g.cellCentre(g.cellOf(spot));
+    for (size_t i = 0; i < o.positions.size(); ++i) {
+      const double d = std::hypot(spot.x_m - o.positions[i].x_m, spot.y_m - o.positions[i].y_m);
+      const double need = static_cast<int>(i) == a.object
+                              ? 2 * g.object_radius_m
+                              : 2 * g.object_radius_m + g.placement_gap_m;
+      EXPECT_GE(d, need - 1e-6) << "seed " << seed << " object " << i;
+    }
+    off_centre += std::hypot(spot.x_m - centre.x_m, spot.y_m - centre.y_m) > 1e-6;
+  }
+  EXPECT_GT(relocations, 3);
+  EXPECT_GT(off_centre, 0);
+  EXPECT_GT(cells_in, cells_centre);
 }
 
 // The target on cell 31 (row 3, column 4): with corridor_m = 0.1 the cells in front of it (rows
