@@ -27,6 +27,10 @@
 // state met earlier in the episode (after a failure, or after a cycle of successful relocations,
 // which mode 2 never notices) the best object not chosen there yet, sampling once every object
 // was. results/README.md gives the measured effect of each.
+// reach_first (1, the default, act only): the argmax skips the objects whose every approach
+// corridor holds another object (graspableByCorridor, sim/instance.h) while another is left. Such
+// a grasp fails and leaves the state as it was: at N = 15 the embedded N = 5 policy spent 421 of
+// the 1515 steps of its failed validation episodes on them (results/README.md).
 //
 // Spot snapping (snap_spot = 1, the default): the spot a_c2 names is moved to the nearest spot
 // that keeps snap_gap_m to every other object (sim/clear_spot.h) before the environment sees it,
@@ -204,6 +208,9 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(eval_mode,
                       "act: 0 sample, 1 argmax, 2 argmax, sample after a failure, 3 argmax, "
                       "next best object in a state met before");
+    ORTAMP_HSAC_PARAM(reach_first,
+                      "act: 1 the argmax skips objects the corridor rule finds blocked while "
+                      "another is left; 0 it does not");
     ORTAMP_HSAC_PARAM(snap_spot, "1: move the place spot to the nearest one clear of all objects");
     ORTAMP_HSAC_PARAM(snap_gap_m, "gap a snapped spot keeps to every other object, m");
     ORTAMP_HSAC_PARAM(snap_approach_m,
@@ -234,20 +241,26 @@ class HybridSac : public LearningAgent {
     requireModelFor(obs);
     const int mode = static_cast<int>(*eval_mode_);
     if (mode < 0 || mode > 3) throw UserError("hybrid_sac: eval_mode must be 0, 1, 2 or 3");
+    if (*reach_first_ != 0 && *reach_first_ != 1)
+      throw UserError("hybrid_sac: reach_first must be 0 or 1");
     const std::vector<float>& state = viewOf(obs, &view_, &view_state_);
     if (mode == 3) {
       // In a state met before (after a failure, or a cycle of successes), the best object not yet
       // chosen in it; a sample once every object was. (The view is a function of the state, so
       // its indices can be kept by state.)
       std::vector<int>& chosen = chosen_in_[obs.state];
-      Action a = plainAction(state, static_cast<int>(chosen.size()) >= num_objects_, &chosen);
+      skipped_ = chosen;
+      if (*reach_first_ == 1) skipBlocked(obs, &skipped_);
+      Action a = plainAction(state, static_cast<int>(chosen.size()) >= num_objects_, &skipped_);
       chosen.push_back(a.object);
       return snapped(obs, toObservationIndex(a));
     }
     // After a failed step the state is the one the failed action was chosen in.
     const bool repeat = mode == 2 && obs.state == last_state_;
     last_state_ = obs.state;
-    return snapped(obs, toObservationIndex(plainAction(state, mode == 0 || repeat)));
+    skipped_.clear();
+    if (*reach_first_ == 1) skipBlocked(obs, &skipped_);
+    return snapped(obs, toObservationIndex(plainAction(state, mode == 0 || repeat, &skipped_)));
   }
 
   Action explore(const Observation& obs) override {
@@ -522,7 +535,7 @@ class HybridSac : public LearningAgent {
     if (model) {
       // A model written before obstacle_order existed saw the environment's numbering; other
       // settings it lacks (how to act or snap) keep their current values.
-      learning::paramsFromJson(*this, text, path, {"eval_mode"},
+      learning::paramsFromJson(*this, text, path, {"eval_mode", "reach_first"},
                                learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
     } else {
       learning::paramsFromJson(*this, text, path, {}, learning::MissingParams::kRefuse);
@@ -592,6 +605,23 @@ class HybridSac : public LearningAgent {
     assert(a.object >= 0 && a.object < static_cast<int>(view_.size()));
     a.object = view_[static_cast<size_t>(a.object)];
     return a;
+  }
+
+  // reach_first: adds to `skipped` (view indices) the objects whose every approach corridor holds
+  // another object (graspableByCorridor, the geometry the environment's grasp checks sweep),
+  // unless that would leave no object to choose. A grasp of such an object fails without changing
+  // the state, so choosing it spends one of the M_a attempts for nothing.
+  void skipBlocked(const Observation& obs, std::vector<int>* skipped) const {
+    const size_t before = skipped->size();
+    for (int k = 0; k < num_objects_; ++k) {
+      if (std::find(skipped->begin(), skipped->begin() + static_cast<std::ptrdiff_t>(before), k) !=
+          skipped->begin() + static_cast<std::ptrdiff_t>(before))
+        continue;
+      if (!graspableByCorridor(obs.approach_corridor, obs.workspace_x_min_m, obs.workspace_y_max_m,
+                               obs.object_radius_m, obs.positions, view_[static_cast<size_t>(k)]))
+        skipped->push_back(k);
+    }
+    if (static_cast<int>(skipped->size()) >= num_objects_) skipped->resize(before);
   }
 
   // The action with its spot snapped (snap_spot = 1) to the nearest one that keeps snap_gap_m to
@@ -836,7 +866,7 @@ class HybridSac : public LearningAgent {
       *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *actor_delay_,
       *alpha_d_init_, *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_,
       *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_,
-      *snap_spot_, *snap_gap_m_, *snap_approach_m_, *snap_wall_m_, *obstacle_order_;
+      *reach_first_, *snap_spot_, *snap_gap_m_, *snap_approach_m_, *snap_wall_m_, *obstacle_order_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};
@@ -857,6 +887,7 @@ class HybridSac : public LearningAgent {
   PlainActor plain_;
   bool plain_stale_ = true;
   std::vector<float> h_, tmp_, logits_, mean_, log_std_, probs_;  // act's buffers, reused
+  std::vector<int> skipped_;           // act's objects the argmax skips (view indices)
   std::vector<int> view_, next_view_;  // viewOf's orders (view -> observation index): act's, next's
   std::vector<float> view_state_, next_state_;  // viewOf's reordered states
 };

@@ -158,6 +158,7 @@ Observation Env::observe() const {
   o.max_actions = max_actions_;
   o.base_nominal_x_m = s.base.x_nominal_m;
   o.robot_reference = robotReference();
+  o.approach_corridor = s.corridor;
   o.base_command_min_m = s.env.base_command_min_m;
   o.base_command_max_m = s.env.base_command_max_m;
   const ObjectXY lo = placeCommand(-1, -1), hi = placeCommand(1, 1);

@@ -53,6 +53,9 @@ struct Observation {
   int max_actions = 0;
   double base_nominal_x_m = 0;
   ObjectXY robot_reference;  // the point objects are numbered from (arm base at nominal pose)
+  // The gripper's approach corridors (the scene's), for graspableByCorridor on `positions` with
+  // workspace_x_min_m (the shelf front), workspace_y_max_m and object_radius_m.
+  CorridorConfig approach_corridor;
   // The action mapping, so agents can aim: [-1, 1] -> metres.
   double base_command_min_m = 0, base_command_max_m = 0;
   double place_x_min_m = 0, place_x_max_m = 0, place_y_min_m = 0, place_y_max_m = 0;

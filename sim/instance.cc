@@ -33,16 +33,22 @@ double pointSegmentDistance(double px, double py, double ax, double ay, double b
 
 bool graspableByCorridor(const SceneConfig& scene, const std::vector<ObjectXY>& objects,
                          int index) {
+  return graspableByCorridor(scene.corridor, scene.shelf.front_x_m, scene.workspaceYMax(),
+                             scene.object.radius_m, objects, index);
+}
+
+bool graspableByCorridor(const CorridorConfig& corridor, double front_x_m, double y_half_m,
+                         double radius_m, const std::vector<ObjectXY>& objects, int index) {
   const ObjectXY& c = objects.at(index);
-  const double r = scene.object.radius_m;
-  const double w = scene.corridor.half_width_m;
-  const double finger_reach = scene.corridor.tip_reach_m;
-  for (double yaw : scene.corridor.yaws()) {
+  const double r = radius_m;
+  const double w = corridor.half_width_m;
+  const double finger_reach = corridor.tip_reach_m;
+  for (double yaw : corridor.yaws()) {
     const double dx = std::cos(yaw), dy = std::sin(yaw);
     // The strip runs from the object back (towards the robot) to the shelf front.
-    const double back = (c.x_m - scene.shelf.front_x_m) / dx;
+    const double back = (c.x_m - front_x_m) / dx;
     const double ex = c.x_m - back * dx, ey = c.y_m - back * dy;
-    if (std::abs(ey) > scene.workspaceYMax() - w) continue;  // the strip runs into a side wall
+    if (std::abs(ey) > y_half_m - w) continue;  // the strip runs into a side wall
     bool blocked = false;
     for (int j = 0; j < static_cast<int>(objects.size()) && !blocked; ++j) {
       if (j == index) continue;

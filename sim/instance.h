@@ -66,6 +66,11 @@ struct GeneratorOptions {
 // test: a swept strip of the open gripper from the shelf front to the object, one per approach
 // yaw)? Obstacles that stand in a strip block it; so does a side wall the strip runs into.
 bool graspableByCorridor(const SceneConfig& scene, const std::vector<ObjectXY>& objects, int index);
+// The same test from the geometry alone (what an agent sees in its Observation): the corridors,
+// the shelf front's x, the half-width of the board (its side walls stand at +-y_half_m) and the
+// objects' radius, metres.
+bool graspableByCorridor(const CorridorConfig& corridor, double front_x_m, double y_half_m,
+                         double radius_m, const std::vector<ObjectXY>& objects, int index);
 
 // Draws N objects uniformly without overlap (gap >= clearance, also to the walls). Throws
 // UserError if N < 1 or the objects cannot be placed within max_attempts.

@@ -501,6 +501,55 @@ TEST_F(HybridSacFiles, CycleModeTakesTheNextBestObjectInAStateMetBefore) {
   expectUserError([&] { agent->act(a); }, "eval_mode must be 0, 1, 2 or 3");
 }
 
+// reach_first: the argmax skips the objects the corridor rule finds blocked (their grasp would
+// fail and change nothing) while another is left, and is the plain argmax otherwise.
+TEST_F(HybridSacFiles, ReachFirstSkipsObjectsWhoseEveryCorridorIsBlocked) {
+  Env env10(std::make_shared<const World>(scene_, 10));
+  auto agent = makeLearned("hybrid_sac");
+  agent->setParam("eval_mode", 1);
+  agent->setParam("snap_spot", 0);  // a snapped spot depends on the object moved
+  agent->initialize(10, 6);
+  const auto graspable = [&](const Observation& o, int k) {
+    return graspableByCorridor(scene_, o.positions, k);
+  };
+  int skipped = 0;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    const Observation o = env10.reset(seed);
+    agent->setParam("reach_first", 0);
+    agent->reset(seed);
+    const Action plain = agent->act(o);
+    agent->setParam("reach_first", 1);
+    agent->reset(seed);
+    const Action reach = agent->act(o);
+    // The scene's rule and the one on the observation's geometry are the same.
+    for (int k = 0; k < 10; ++k)
+      ASSERT_EQ(graspable(o, k),
+                graspableByCorridor(o.approach_corridor, o.workspace_x_min_m, o.workspace_y_max_m,
+                                    o.object_radius_m, o.positions, k));
+    EXPECT_TRUE(graspable(o, reach.object)) << seed;  // generated boards have reachable objects
+    if (graspable(o, plain.object)) {
+      EXPECT_EQ(reach.object, plain.object) << seed;
+    } else {
+      ++skipped;
+    }
+    EXPECT_EQ(reach.place, plain.place) << seed;  // the continuous part is the argmax's
+  }
+  EXPECT_GT(skipped, 3) << "the argmax never chose a blocked object: the test is idle";
+  // A row of objects 0.08 m apart blocks every one of them (each neighbour stands within the
+  // open gripper's half-width plus a radius, 0.095 m): nothing to skip to, the plain argmax.
+  Observation row = env10.reset(3);
+  for (int k = 0; k < 10; ++k) row.positions[static_cast<size_t>(k)] = {1.0, -0.36 + 0.08 * k};
+  for (int k = 0; k < 10; ++k) ASSERT_FALSE(graspable(row, k)) << k;
+  agent->setParam("reach_first", 0);
+  agent->reset(1);
+  const int plain = agent->act(row).object;
+  agent->setParam("reach_first", 1);
+  agent->reset(1);
+  EXPECT_EQ(agent->act(row).object, plain);
+  agent->setParam("reach_first", 2);
+  expectUserError([&] { agent->act(row); }, "reach_first must be 0 or 1");
+}
+
 TEST_F(HybridSacFiles, DamagedMissingAndForeignFilesAreRefusedWithOneLine) {
   auto agent = makeLearned("hybrid_sac");
   agent->initialize(5, 1);
