@@ -31,6 +31,8 @@
 // corridor holds another object (graspableByCorridor, sim/instance.h) while another is left. Such
 // a grasp fails and leaves the state as it was: at N = 15 the embedded N = 5 policy spent 421 of
 // the 1515 steps of its failed validation episodes on them (results/README.md).
+// min_move_m (0.03 m, act only): the argmax also skips a relocation whose snapped spot is nearer
+// than that to where its object stands (moves()).
 //
 // Spot snapping (snap_spot = 1, the default): the spot a_c2 names is moved to the nearest spot
 // that keeps snap_gap_m to every other object (sim/clear_spot.h) before the environment sees it,
@@ -211,6 +213,10 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(reach_first,
                       "act: 1 the argmax skips objects the corridor rule finds blocked while "
                       "another is left; 0 it does not");
+    ORTAMP_HSAC_PARAM(
+        min_move_m,
+        "act: the argmax skips a relocation whose snapped spot is nearer than this to "
+        "the object, m (0: none)");
     ORTAMP_HSAC_PARAM(snap_spot, "1: move the place spot to the nearest one clear of all objects");
     ORTAMP_HSAC_PARAM(snap_gap_m, "gap a snapped spot keeps to every other object, m");
     ORTAMP_HSAC_PARAM(snap_approach_m,
@@ -243,6 +249,8 @@ class HybridSac : public LearningAgent {
     if (mode < 0 || mode > 3) throw UserError("hybrid_sac: eval_mode must be 0, 1, 2 or 3");
     if (*reach_first_ != 0 && *reach_first_ != 1)
       throw UserError("hybrid_sac: reach_first must be 0 or 1");
+    if (!(*min_move_m_ >= 0 && *min_move_m_ < 1))
+      throw UserError("hybrid_sac: min_move_m must be in [0, 1) m");
     const std::vector<float>& state = viewOf(obs, &view_, &view_state_);
     if (mode == 3) {
       // In a state met before (after a failure, or a cycle of successes), the best object not yet
@@ -250,17 +258,44 @@ class HybridSac : public LearningAgent {
       // its indices can be kept by state.)
       std::vector<int>& chosen = chosen_in_[obs.state];
       skipped_ = chosen;
-      if (*reach_first_ == 1) skipBlocked(obs, &skipped_);
-      Action a = plainAction(state, static_cast<int>(chosen.size()) >= num_objects_, &skipped_);
-      chosen.push_back(a.object);
-      return snapped(obs, toObservationIndex(a));
+      const auto [action, object] =
+          choose(obs, state, static_cast<int>(chosen.size()) >= num_objects_);
+      chosen.push_back(object);
+      return action;
     }
     // After a failed step the state is the one the failed action was chosen in.
     const bool repeat = mode == 2 && obs.state == last_state_;
     last_state_ = obs.state;
     skipped_.clear();
+    return choose(obs, state, mode == 0 || repeat).first;
+  }
+
+  // The plain actor's argmax over the objects not in skipped_ (view indices), or a sample, with
+  // its spot snapped, in the observation's numbering, and the object's view index. The argmax
+  // also skips, while another object is left, the objects reach_first finds blocked and those
+  // min_move_m finds not moved by their snapped spot.
+  std::pair<Action, int> choose(const Observation& obs, const std::vector<float>& state,
+                                bool sample) {
     if (*reach_first_ == 1) skipBlocked(obs, &skipped_);
-    return snapped(obs, toObservationIndex(plainAction(state, mode == 0 || repeat, &skipped_)));
+    for (;;) {
+      const Action a = plainAction(state, sample, &skipped_);
+      const Action out = snapped(obs, toObservationIndex(a));
+      if (sample || out.object == 0 || static_cast<int>(skipped_.size()) + 1 >= num_objects_ ||
+          moves(obs, out))
+        return {out, a.object};
+      skipped_.push_back(a.object);
+    }
+  }
+
+  // min_move_m: does the relocation take its object at least that far? The snap moves a spot to
+  // the nearest clear one, and an object's own place is clear of the others: at N = 15 the
+  // embedded policy set one object down where it stood, within a millimetre, up to thirteen
+  // times in a row. Each such step changes the state a little, so eval_mode 3 never sees it met.
+  bool moves(const Observation& obs, const Action& a) const {
+    if (*min_move_m_ == 0) return true;
+    const ObjectXY to = spotOf(obs, a.place[0], a.place[1]);
+    const ObjectXY& from = obs.positions[static_cast<size_t>(a.object)];
+    return std::hypot(to.x_m - from.x_m, to.y_m - from.y_m) >= *min_move_m_;
   }
 
   Action explore(const Observation& obs) override {
@@ -535,7 +570,7 @@ class HybridSac : public LearningAgent {
     if (model) {
       // A model written before obstacle_order existed saw the environment's numbering; other
       // settings it lacks (how to act or snap) keep their current values.
-      learning::paramsFromJson(*this, text, path, {"eval_mode", "reach_first"},
+      learning::paramsFromJson(*this, text, path, {"eval_mode", "reach_first", "min_move_m"},
                                learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
     } else {
       learning::paramsFromJson(*this, text, path, {}, learning::MissingParams::kRefuse);
@@ -866,7 +901,8 @@ class HybridSac : public LearningAgent {
       *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *actor_delay_,
       *alpha_d_init_, *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_,
       *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_,
-      *reach_first_, *snap_spot_, *snap_gap_m_, *snap_approach_m_, *snap_wall_m_, *obstacle_order_;
+      *reach_first_, *min_move_m_, *snap_spot_, *snap_gap_m_, *snap_approach_m_, *snap_wall_m_,
+      *obstacle_order_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};

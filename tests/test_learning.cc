@@ -550,6 +550,45 @@ TEST_F(HybridSacFiles, ReachFirstSkipsObjectsWhoseEveryCorridorIsBlocked) {
   expectUserError([&] { agent->act(row); }, "reach_first must be 0 or 1");
 }
 
+// min_move_m: a relocation that would set its object down where it stands is passed over for the
+// next best object. The board is the agent's own choice with the chosen object put at the spot
+// its action names (the positions only): the networks see the same state, the snap finds the same
+// spot, and the move is 0 m long.
+TEST_F(HybridSacFiles, MinMoveSkipsARelocationThatLeavesItsObjectInPlace) {
+  auto agent = makeLearned("hybrid_sac");
+  agent->setParam("eval_mode", 1);
+  agent->setParam("reach_first", 0);
+  agent->setParam("min_move_m", 0);
+  agent->setParam("obstacle_order", 0);  // the way-in order reads the positions moved below
+  agent->initialize(5, 4);
+  int tried = 0;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    Observation o = observe5(seed);
+    agent->reset(seed);
+    const Action first = agent->act(o);
+    if (first.object == 0) continue;
+    o.positions[static_cast<size_t>(first.object)] = spotOf(o, first.place[0], first.place[1]);
+    agent->setParam("min_move_m", 0);
+    agent->reset(seed);
+    const Action again = agent->act(o);
+    ASSERT_EQ(again.object, first.object) << seed;
+    ASSERT_EQ(again.place, first.place) << seed << ": the in-place board changed the spot";
+    agent->setParam("min_move_m", 0.03);
+    agent->reset(seed);
+    const Action next = agent->act(o);
+    EXPECT_NE(next.object, first.object) << seed;
+    if (next.object != 0) {
+      const ObjectXY to = spotOf(o, next.place[0], next.place[1]);
+      const ObjectXY& from = o.positions[static_cast<size_t>(next.object)];
+      EXPECT_GE(std::hypot(to.x_m - from.x_m, to.y_m - from.y_m), 0.03) << seed;
+    }
+    ++tried;
+  }
+  EXPECT_GT(tried, 5) << "the argmax took the target on most boards: the test is idle";
+  agent->setParam("min_move_m", -0.01);
+  expectUserError([&] { agent->act(observe5(1)); }, "min_move_m must be in [0, 1) m");
+}
+
 TEST_F(HybridSacFiles, DamagedMissingAndForeignFilesAreRefusedWithOneLine) {
   auto agent = makeLearned("hybrid_sac");
   agent->initialize(5, 1);
