@@ -51,7 +51,9 @@
 // columns of the state whatever the scene; act and remember translate the chosen object between
 // the two (results/README.md has the measured effect).
 // Side walls (snap_wall_m): the open fingers stand beside the object, so a snapped spot keeps
-// that distance from the shelf's side walls.
+// that distance from the shelf's side walls. The target's way in (snap_target_way_m, 0.115 m):
+// nor does it lie in front of the target within that distance of its line (at N = 15 the policy
+// moved the target's blocker a few centimetres along that line, again and again).
 //
 // Curriculum over N (startFrom, `ortamp train --init-from`): the networks of a smaller N are
 // embedded so that they act on the target and the first obstacles of their view (the nearest the
@@ -224,6 +226,9 @@ class HybridSac : public LearningAgent {
                       "(0: any)");
     ORTAMP_HSAC_PARAM(snap_wall_m,
                       "a snapped spot stays this far from the side walls, m (0: the place bounds)");
+    ORTAMP_HSAC_PARAM(snap_target_way_m,
+                      "a snapped spot keeps out of the target's way in, this far either side of "
+                      "its line along x, m (0: it may block it)");
     ORTAMP_HSAC_PARAM(obstacle_order,
                       "the order the networks see the obstacles in: 0 the environment's numbering "
                       "(by distance to the robot), 1 by distance to the target's way in");
@@ -694,6 +699,14 @@ class HybridSac : public LearningAgent {
     if (approach > 0)
       for (const ObjectXY& o : others)
         shadows.push_back({o.x_m, board.x_max_m + 1, o.y_m - approach, o.y_m + approach});
+    // The target's way in (snap_target_way_m > 0): a relocated obstacle is not set down in front of
+    // the target, within snap_target_way_m of its line along x, where it would block it again.
+    const double way = *snap_target_way_m_;
+    if (!(way >= 0 && way < 1))
+      throw UserError("hybrid_sac: snap_target_way_m must be in [0, 1) m");
+    if (way > 0)
+      shadows.push_back({board.x_min_m - 1, obs.positions[0].x_m + obs.object_radius_m,
+                         obs.positions[0].y_m - way, obs.positions[0].y_m + way});
     std::optional<ObjectXY> spot = nearestClearSpot(others, wanted, keep_out, board, shadows);
     if (!spot && !shadows.empty()) spot = nearestClearSpot(others, wanted, keep_out, board);
     if (!spot) return a;
@@ -902,7 +915,7 @@ class HybridSac : public LearningAgent {
       *alpha_d_init_, *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_,
       *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_,
       *reach_first_, *min_move_m_, *snap_spot_, *snap_gap_m_, *snap_approach_m_, *snap_wall_m_,
-      *obstacle_order_;
+      *snap_target_way_m_, *obstacle_order_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};

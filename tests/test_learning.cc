@@ -463,6 +463,39 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepTheirDistanceToTheSideWalls) {
   expectUserError([&] { agent->act(observe5(1)); }, "snap_wall_m must be at least 0 m");
 }
 
+// snap_target_way_m: no snapped spot lies in front of the target within the setting of its line
+// along x (where the relocated obstacle would block the target again); with 0 some do.
+TEST_F(HybridSacFiles, SnappedSpotsKeepOutOfTheTargetsWayIn) {
+  const double way = 0.115;
+  for (double w : {way, 0.0}) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("eval_mode", 0);  // sampled: many spots
+    agent->setParam("snap_target_way_m", w);
+    agent->setParam("snap_approach_m", 0);  // its strips behind objects cover much of the way
+    agent->setParam("log_std_min", -1);     // draws over much of the board
+    agent->setParam("log_std_max", 0);
+    agent->initialize(5, 8);
+    const std::vector<Relocation> moves = relocations(*agent, 120);
+    int in_way = 0;
+    for (const auto& [o, object, spot] : moves) {
+      const ObjectXY& t = o.positions[0];
+      in_way +=
+          spot.x_m < t.x_m + o.object_radius_m - 1e-9 && std::abs(spot.y_m - t.y_m) < way - 1e-9;
+    }
+    ASSERT_GT(moves.size(), 60u);
+    if (w > 0)
+      EXPECT_EQ(in_way, 0);
+    else
+      EXPECT_GT(in_way, 0)
+          << "no spot came into the target's way without the rule: the check is idle";
+  }
+  auto agent = makeLearned("hybrid_sac");
+  agent->initialize(5, 8);
+  agent->setParam("snap_target_way_m", -1);
+  agent->reset(1);
+  expectUserError([&] { agent->act(observe5(1)); }, "snap_target_way_m must be in [0, 1) m");
+}
+
 // A cycle of successful steps (A, B, A): mode 2 sees a changed state each time and repeats its
 // argmax; mode 3 knows A from before and takes the best object not chosen there yet, each object
 // once, then samples.
