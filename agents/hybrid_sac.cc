@@ -53,7 +53,8 @@
 // Side walls (snap_wall_m): the open fingers stand beside the object, so a snapped spot keeps
 // that distance from the shelf's side walls. The target's way in (snap_target_way_m, 0.115 m):
 // nor does it lie in front of the target within that distance of its line (at N = 15 the policy
-// moved the target's blocker a few centimetres along that line, again and again).
+// moved the target's blocker a few centimetres along that line, again and again). In a state met
+// before (eval_mode 3), tried_spot_m (0.02 m) keeps it also off the spots already sent there.
 //
 // Curriculum over N (startFrom, `ortamp train --init-from`): the networks of a smaller N are
 // embedded so that they act on the target and the first obstacles of their view (the nearest the
@@ -229,6 +230,9 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(snap_target_way_m,
                       "a snapped spot keeps out of the target's way in, this far either side of "
                       "its line along x, m (0: it may block it)");
+    ORTAMP_HSAC_PARAM(tried_spot_m,
+                      "eval_mode 3: in a state met before, a snapped spot keeps out of squares "
+                      "this far either side of the spots already sent in it, m (0: none)");
     ORTAMP_HSAC_PARAM(obstacle_order,
                       "the order the networks see the obstacles in: 0 the environment's numbering "
                       "(by distance to the robot), 1 by distance to the target's way in");
@@ -244,6 +248,8 @@ class HybridSac : public LearningAgent {
     act_rng_.seed(splitmix64(seed));
     last_state_.clear();
     chosen_in_.clear();
+    tried_in_.clear();
+    tried_ = nullptr;
   }
 
   // ---- acting ----
@@ -257,15 +263,19 @@ class HybridSac : public LearningAgent {
     if (!(*min_move_m_ >= 0 && *min_move_m_ < 1))
       throw UserError("hybrid_sac: min_move_m must be in [0, 1) m");
     const std::vector<float>& state = viewOf(obs, &view_, &view_state_);
+    tried_ = nullptr;
     if (mode == 3) {
       // In a state met before (after a failure, or a cycle of successes), the best object not yet
       // chosen in it; a sample once every object was. (The view is a function of the state, so
       // its indices can be kept by state.)
       std::vector<int>& chosen = chosen_in_[obs.state];
+      tried_ = &tried_in_[obs.state];
       skipped_ = chosen;
       const auto [action, object] =
           choose(obs, state, static_cast<int>(chosen.size()) >= num_objects_);
       chosen.push_back(object);
+      if (action.object != 0) tried_->push_back(spotOf(obs, action.place[0], action.place[1]));
+      tried_ = nullptr;
       return action;
     }
     // After a failed step the state is the one the failed action was chosen in.
@@ -699,6 +709,15 @@ class HybridSac : public LearningAgent {
     if (approach > 0)
       for (const ObjectXY& o : others)
         shadows.push_back({o.x_m, board.x_max_m + 1, o.y_m - approach, o.y_m + approach});
+    // In a state met before (eval_mode 3), the spots sent there already: the continuous head does
+    // not depend on the object, so after a failed placement the next object would go to the same
+    // spot, next to the same wall or neighbour.
+    const double tried_m = *tried_spot_m_;
+    if (!(tried_m >= 0 && tried_m < 1))
+      throw UserError("hybrid_sac: tried_spot_m must be in [0, 1) m");
+    if (tried_ && tried_m > 0)
+      for (const ObjectXY& t : *tried_)
+        shadows.push_back({t.x_m - tried_m, t.x_m + tried_m, t.y_m - tried_m, t.y_m + tried_m});
     // The target's way in (snap_target_way_m > 0): a relocated obstacle is not set down in front of
     // the target, within snap_target_way_m of its line along x, where it would block it again.
     const double way = *snap_target_way_m_;
@@ -915,7 +934,7 @@ class HybridSac : public LearningAgent {
       *alpha_d_init_, *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_,
       *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_,
       *reach_first_, *min_move_m_, *snap_spot_, *snap_gap_m_, *snap_approach_m_, *snap_wall_m_,
-      *snap_target_way_m_, *obstacle_order_;
+      *snap_target_way_m_, *tried_spot_m_, *obstacle_order_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};
@@ -928,7 +947,9 @@ class HybridSac : public LearningAgent {
   int64_t env_steps_ = 0, updates_ = 0;
   LearnStats last_;
   std::vector<float> last_state_;
-  std::map<std::vector<float>, std::vector<int>> chosen_in_;  // eval_mode 3: objects by state
+  std::map<std::vector<float>, std::vector<int>> chosen_in_;      // eval_mode 3: objects by state
+  std::map<std::vector<float>, std::vector<ObjectXY>> tried_in_;  // eval_mode 3: spots by state
+  std::vector<ObjectXY>* tried_ = nullptr;  // act's state's, while it snaps (else null)
   struct Snap {
     std::array<double, 2> from, to;  // the actor's spot and the snapped one, in [-1, 1]
   };

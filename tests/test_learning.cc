@@ -496,6 +496,40 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepOutOfTheTargetsWayIn) {
   expectUserError([&] { agent->act(observe5(1)); }, "snap_target_way_m must be in [0, 1) m");
 }
 
+// tried_spot_m: in a state met again (eval_mode 3, after a failure), the next object's snapped
+// spot keeps out of the square around the spot sent there before; with 0 it is often the same
+// spot (the continuous head does not depend on the object).
+TEST_F(HybridSacFiles, AStateMetAgainGetsASpotAwayFromTheOnesTriedThere) {
+  const double tried = 0.02;
+  for (double t : {tried, 0.0}) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("eval_mode", 3);
+    agent->setParam("tried_spot_m", t);
+    agent->initialize(5, 8);
+    int near = 0, pairs = 0;
+    for (uint64_t seed = 1; seed <= 40; ++seed) {
+      const Observation o = observe5(seed);
+      agent->reset(seed);
+      const Action first = agent->act(o), second = agent->act(o);
+      if (first.object == 0 || second.object == 0) continue;
+      ++pairs;
+      const ObjectXY a = spotOf(o, first.place[0], first.place[1]),
+                     b = spotOf(o, second.place[0], second.place[1]);
+      near += std::abs(a.x_m - b.x_m) < tried - 1e-9 && std::abs(a.y_m - b.y_m) < tried - 1e-9;
+    }
+    ASSERT_GT(pairs, 10);
+    if (t > 0)
+      EXPECT_EQ(near, 0);
+    else
+      EXPECT_GT(near, pairs / 4) << "without the rule the spots differed anyway: the test is idle";
+  }
+  auto agent = makeLearned("hybrid_sac");
+  agent->initialize(5, 8);
+  agent->setParam("tried_spot_m", 1);
+  agent->reset(1);
+  expectUserError([&] { agent->act(observe5(1)); }, "tried_spot_m must be in [0, 1) m");
+}
+
 // A cycle of successful steps (A, B, A): mode 2 sees a changed state each time and repeats its
 // argmax; mode 3 knows A from before and takes the best object not chosen there yet, each object
 // once, then samples.
