@@ -645,8 +645,8 @@ at N = 15 (the way-in order's sort included), over 16 boards: the benchmark cycl
 since the snap's search depends on the board and on the object moved. On the one board it timed
 before, the untrained network in the way-in order moves another object, whose snap searches
 longer, and the wall margin lengthens it too (in one build, 6.6 us with neither, 16.0 us with the
-order alone, 11.0 us with the margin alone, 18.8 us with both). Within the 50 us target. Tried and not kept: keeping the spot out of the
-target's own way in as well (in front of the target within 0.08 or 0.11 m of its line): with the
+order alone, 11.0 us with the margin alone, 18.8 us with both). Within the 50 us target. Tried then and not kept: keeping the spot out of the
+target's own way in as well (shipped since, at 0.115 m with the act rules below) (in front of the target within 0.08 or 0.11 m of its line): with the
 way-in strips and the probe models, 92 / 56 / 2 % and 92 / 50 / 2 % on validation against
 94 / 58 / 2 % without it; without the strips, on the models of commit d97fca7, 92 / 42 / 2 %
 (0.08 m) and 90 / 42 / 2 % (0.11 m) against 94 / 42 / 2 % in eval mode 2, and a training probe
@@ -669,6 +669,58 @@ Success on the kept sets, the paper's figures as the floor: {targets_line}.
 Planning time per successful episode, median: {speed_line}.
 
 {curves_table}
+
+**Four rules for how act chooses, for the crowded boards** (evaluation only: training is the
+paper's; each overridable with `--param hybrid_sac.NAME=V`). On validation seed 8 at N = 15, the
+shipped models of commit acd39b3 failed 101 of 150 episodes, and in them 421 of the 1515 steps
+were grasps of an obstacle whose every approach corridor held another object (the instance
+generator's corridor rule, `graspableByCorridor` in `sim/instance.h`), 735 were relocations that
+succeeded without clearing the target, and in one episode a blocker was set down again where it
+stood (within a millimetre) thirteen times in a row: the snap moves a spot to the nearest clear
+one, and the object's own place is clear of the others; each such step changes the state a
+little, so eval mode 3 never saw it met again. Added one at a time, each chosen on the two
+validation sets with the shipped models (`build/ortamp bench --agents hybrid_sac --instances
+results/eval_mode/validation8 --objects 10,15 --episodes 150 --param hybrid_sac.NAME=V …`,
+and the same on `results/eval_mode/validation` with 50):
+- `reach_first` = 1: the argmax skips the objects the corridor rule finds blocked while another
+  is left (the rule reads the observation: `Observation::approach_corridor` is the scene's);
+- `min_move_m` = 0.03 m: it skips a relocation whose snapped spot is nearer than that to the
+  object (tried 0.01 / 0.03 / 0.06 / 0.1 m: N = 10 40+128, 40+130, 40+129, 39+123; N = 15 24+64,
+  24+64, 25+66, 23+66);
+- `snap_target_way_m` = 0.115 m: a snapped spot keeps out of the target's way in, in front of it
+  within that distance of its line along x (0.06 / 0.095 / 0.11 / 0.115 / 0.12 / 0.125 / 0.13 m:
+  N = 10 41+127, 42+125, 42+128, 41+130, 41+129, 41+128, 41+126; N = 15 25+64, 25+63, 29+75,
+  28+76, 28+74, 23+72, 24+65; the same rule without the two above, and on older models, is the
+  one "tried and not kept" above);
+- `tried_spot_m` = 0.02 m: in a state met again (eval mode 3, after a failure), the spot keeps
+  out of squares that far either side of the spots sent there before (the continuous head does
+  not depend on the object, so the next object went to the spot that had just failed; 0.01 /
+  0.02 / 0.03 / 0.04 / 0.06 / 0.1 m: N = 10 43+134, 43+136, 42+136, 42+137, 42+136, 41+135;
+  N = 15 28+80, 28+77, 27+77, 27+76, 26+73, 25+72).
+
+| act rules (validation seed 7 + seed 8) | N = 5 | N = 10 | N = 15 |
+|---|---|---|---|
+| those of commit acd39b3 | 48 + 148 | 40 + 126 | 15 + 49 |
+| + `reach_first` | 48 + 148 | 40 + 126 | 22 + 57 |
+| + `min_move_m` | 48 + 148 | 40 + 130 | 24 + 64 |
+| + `snap_target_way_m` | 48 + 148 | 41 + 130 | 28 + 76 |
+| + `tried_spot_m` (shipped) | 48 + 149 | 43 + 136 | 28 + 77 |
+
+Tried with them and not kept: the target whenever the corridor rule finds it open (41 + 129 and
+24 + 65 against 40 + 130 and 24 + 64 at N = 10 and 15); a wider corridor in the rule, 0.07 or
+0.08 m against the scene's 0.06 m (N = 10 40 + 123 and 37 + 118, N = 15 19 + 60 and 16 + 54);
+a wider snap gap at act, 0.04 or 0.05 m (N = 10 38 + 125 and 41 + 118, N = 15 12 + 45 and
+8 + 35). With all four rules the choice of models was checked again: the 300 K N = 10 model
+gives 46 + 134 against 43 + 136 for the shipped 450 K one, the N = 5 model embedded at N = 10
+42 + 126, and the N = 10 model embedded at N = 15 18 + 54 against 24 + 64 for the N = 5 model
+(both with the first two rules), so the models are unchanged. Also tried: training at N = 15
+with the corridor rule as an action mask (explore sampled π_d over the open objects only, and
+the losses' π_d and the discrete target entropy, 0.5 · log of the open objects, per state; a
+`mask_blocked` setting in this session's code, not kept), 100 K steps with `--seed 1`: from
+scratch 9 + 38, and from the N = 5 checkpoint embedded 14 + 43 at N = 15, against 24 + 64 for
+the N = 5 model embedded with the rules of the time; their training success over the last 100
+episodes stayed at 11-27 % and 13-34 % throughout. Their act costs time: bench_micro's act at
+N = 15 is {figure('BM_HybridSacAct/15/1/1')} (24.7 us before them).
 
 **How the agent acts at evaluation time** (`scripts/eval_modes.sh`: the shipped models, 50
 instances per N). A failed step leaves the state unchanged, so a deterministic policy repeats its

@@ -189,6 +189,14 @@ class HybridSacFiles : public ::testing::Test {
     }
     return out;
   }
+  // A setting out of its range: act refuses it with one line that names it.
+  void expectActRefuses(const std::string& name, double value, const std::string& message) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->initialize(5, 8);
+    agent->setParam(name, value);
+    agent->reset(1);
+    expectUserError([&] { agent->act(observe5(1)); }, message);
+  }
   SceneConfig scene_;
   Env env5_;
   std::string dir_;
@@ -456,11 +464,7 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepTheirDistanceToTheSideWalls) {
     else
       EXPECT_GT(near_wall, 0) << "no spot came near a wall without the rule: the check is idle";
   }
-  auto agent = makeLearned("hybrid_sac");
-  agent->initialize(5, 8);
-  agent->setParam("snap_wall_m", 0.5);
-  agent->reset(1);
-  expectUserError([&] { agent->act(observe5(1)); }, "snap_wall_m must be at least 0 m");
+  expectActRefuses("snap_wall_m", 0.5, "snap_wall_m must be at least 0 m");
 }
 
 // snap_target_way_m: no snapped spot lies in front of the target within the setting of its line
@@ -489,11 +493,7 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepOutOfTheTargetsWayIn) {
       EXPECT_GT(in_way, 0)
           << "no spot came into the target's way without the rule: the check is idle";
   }
-  auto agent = makeLearned("hybrid_sac");
-  agent->initialize(5, 8);
-  agent->setParam("snap_target_way_m", -1);
-  agent->reset(1);
-  expectUserError([&] { agent->act(observe5(1)); }, "snap_target_way_m must be in [0, 1) m");
+  expectActRefuses("snap_target_way_m", -1, "snap_target_way_m must be in [0, 1) m");
 }
 
 // tried_spot_m: in a state met again (eval_mode 3, after a failure), the next object's snapped
@@ -523,11 +523,7 @@ TEST_F(HybridSacFiles, AStateMetAgainGetsASpotAwayFromTheOnesTriedThere) {
     else
       EXPECT_GT(near, pairs / 4) << "without the rule the spots differed anyway: the test is idle";
   }
-  auto agent = makeLearned("hybrid_sac");
-  agent->initialize(5, 8);
-  agent->setParam("tried_spot_m", 1);
-  agent->reset(1);
-  expectUserError([&] { agent->act(observe5(1)); }, "tried_spot_m must be in [0, 1) m");
+  expectActRefuses("tried_spot_m", 1, "tried_spot_m must be in [0, 1) m");
 }
 
 // A cycle of successful steps (A, B, A): mode 2 sees a changed state each time and repeats its
