@@ -287,19 +287,40 @@ class HybridSac : public LearningAgent {
 
   // The plain actor's argmax over the objects not in skipped_ (view indices), or a sample, with
   // its spot snapped, in the observation's numbering, and the object's view index. The argmax
-  // also skips, while another object is left, the objects reach_first finds blocked and those
-  // min_move_m finds not moved by their snapped spot.
+  // skips, while another object is left, the objects reach_first finds blocked, then those
+  // min_move_m finds not moved by their snapped spot: the candidates are tried in the order of
+  // their logits, each tested only when its turn comes (one forward, a corridor test and a snap
+  // per candidate tried).
   std::pair<Action, int> choose(const Observation& obs, const std::vector<float>& state,
                                 bool sample) {
-    if (*reach_first_ == 1) skipBlocked(obs, &skipped_);
-    for (;;) {
-      const Action a = plainAction(state, sample, &skipped_);
-      const Action out = snapped(obs, toObservationIndex(a));
-      if (sample || out.object == 0 || static_cast<int>(skipped_.size()) + 1 >= num_objects_ ||
-          moves(obs, out))
-        return {out, a.object};
-      skipped_.push_back(a.object);
+    if (sample) {
+      const Action a = plainAction(state, true);
+      return {snapped(obs, toObservationIndex(a)), a.object};
     }
+    const Action argmax = plainAction(state, false, &skipped_);  // fills logits_
+    ranked_.clear();
+    for (int k = 0; k < num_objects_; ++k)
+      if (std::find(skipped_.begin(), skipped_.end(), k) == skipped_.end()) ranked_.push_back(k);
+    // By logit, highest first, ties to the lower index (as the argmax).
+    std::stable_sort(ranked_.begin(), ranked_.end(), [&](int a, int b) {
+      return logits_[static_cast<size_t>(a)] > logits_[static_cast<size_t>(b)];
+    });
+    assert(!ranked_.empty() && ranked_[0] == argmax.object);
+    // Pass 1 tries the objects reach_first leaves in; pass 2, when it leaves none, all of them.
+    for (int pass = *reach_first_ == 1 ? 1 : 2; pass <= 2; ++pass) {
+      std::optional<std::pair<Action, int>> last;
+      for (int k : ranked_) {
+        if (pass == 1 && !open(obs, k)) continue;
+        Action a = argmax;
+        a.object = k;
+        const Action out = snapped(obs, toObservationIndex(a));
+        if (out.object == 0 || moves(obs, out)) return {out, k};
+        last = {out, k};
+      }
+      if (last) return *last;  // none moves its object: the last one left
+    }
+    assert(false && "pass 2 tries every candidate");
+    return {snapped(obs, toObservationIndex(argmax)), argmax.object};
   }
 
   // min_move_m: does the relocation take its object at least that far? The snap moves a spot to
@@ -657,21 +678,13 @@ class HybridSac : public LearningAgent {
     return a;
   }
 
-  // reach_first: adds to `skipped` (view indices) the objects whose every approach corridor holds
-  // another object (graspableByCorridor, the geometry the environment's grasp checks sweep),
-  // unless that would leave no object to choose. A grasp of such an object fails without changing
-  // the state, so choosing it spends one of the M_a attempts for nothing.
-  void skipBlocked(const Observation& obs, std::vector<int>* skipped) const {
-    const size_t before = skipped->size();
-    for (int k = 0; k < num_objects_; ++k) {
-      if (std::find(skipped->begin(), skipped->begin() + static_cast<std::ptrdiff_t>(before), k) !=
-          skipped->begin() + static_cast<std::ptrdiff_t>(before))
-        continue;
-      if (!graspableByCorridor(obs.approach_corridor, obs.workspace_x_min_m, obs.workspace_y_max_m,
-                               obs.object_radius_m, obs.positions, view_[static_cast<size_t>(k)]))
-        skipped->push_back(k);
-    }
-    if (static_cast<int>(skipped->size()) >= num_objects_) skipped->resize(before);
+  // reach_first: is some approach corridor of view object k free of other objects
+  // (graspableByCorridor, the geometry the environment's grasp checks sweep)? A grasp of an object
+  // without one fails and leaves the state as it was, so choosing it spends one of the M_a
+  // attempts for nothing.
+  bool open(const Observation& obs, int k) const {
+    return graspableByCorridor(obs.approach_corridor, obs.workspace_x_min_m, obs.workspace_y_max_m,
+                               obs.object_radius_m, obs.positions, view_[static_cast<size_t>(k)]);
   }
 
   // The action with its spot snapped (snap_spot = 1) to the nearest one that keeps snap_gap_m to
@@ -958,6 +971,7 @@ class HybridSac : public LearningAgent {
   bool plain_stale_ = true;
   std::vector<float> h_, tmp_, logits_, mean_, log_std_, probs_;  // act's buffers, reused
   std::vector<int> skipped_;           // act's objects the argmax skips (view indices)
+  std::vector<int> ranked_;            // choose()'s candidates, by logit
   std::vector<int> view_, next_view_;  // viewOf's orders (view -> observation index): act's, next's
   std::vector<float> view_state_, next_state_;  // viewOf's reordered states
 };
