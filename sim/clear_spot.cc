@@ -92,10 +92,13 @@ std::optional<ObjectXY> nearestClearSpot(const std::vector<ObjectXY>& others,
   };
 
   // The edges, as lines x = const and y = const: the box's and the keep-out boxes'.
+  // An edge outside the box gives no candidate inside it: left out.
   std::vector<double> xs{box.x_min_m, box.x_max_m}, ys{box.y_min_m, box.y_max_m};
   for (const SpotBox& k : keep_out) {
-    xs.insert(xs.end(), {k.x_min_m, k.x_max_m});
-    ys.insert(ys.end(), {k.y_min_m, k.y_max_m});
+    for (double x : {k.x_min_m, k.x_max_m})
+      if (x > box.x_min_m && x < box.x_max_m) xs.push_back(x);
+    for (double y : {k.y_min_m, k.y_max_m})
+      if (y > box.y_min_m && y < box.y_max_m) ys.push_back(y);
   }
   // The clamped point, the projections onto the edges, and where two edges meet.
   consider(start);
