@@ -3,6 +3,7 @@
 #   results/instances/   the fixed instance sets (N = 5, 10, 15; 50 each; seed 2023)
 #   results/renders/     front and top renders of instance 0 of each set
 #   results/bench/       the bench: table1.md, table2.md, episodes.csv, summary.json, plots, OMPL logs
+#   results/timing/      hybrid_sac and vfh_plus alone on one worker: the planning-time targets
 #   results/episode/     one vfh_plus episode, a frame per sub-action and a contact sheet
 #   results/play/        a scripted episode (relocate the blocker, grasp the target) and its motions
 #   results/calibration/ reach from the nominal and the best base, the gaps the gripper needs
@@ -78,6 +79,15 @@ fi
 echo "== bench: Table 1 and Table 2 (a few minutes on 2 cores)" >&2
 $ortamp bench --agents hybrid_sac,dore,vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 \
   --jobs "${ORTAMP_JOBS:-$(nproc)}" --overwrite --out results/bench
+echo "== planning time on one core: hybrid_sac and vfh_plus alone, one worker, three runs" >&2
+# hybrid_sac's act takes microseconds, after environment steps that leave its weights out of the
+# cache, so its median moves by up to 3x from run to run: the results README takes the median of
+# the three runs' medians.
+rm -rf results/timing
+for run in 1 2 3; do
+  $ortamp bench --agents hybrid_sac,vfh_plus --objects 5,10,15 --episodes 50 --jobs 1 \
+    --overwrite --no-plots --out results/timing/run$run
+done
 
 echo "== the learned agents at evaluation time: hybrid_sac's modes, dore's rules" >&2
 scripts/eval_modes.sh

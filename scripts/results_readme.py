@@ -374,18 +374,49 @@ for n in ("5", "10", "15"):
 targets_line = "; ".join(target_cells) if target_cells else "not benched"
 # The planning-time targets: median per successful episode, <= 0.2 ms at N = 15 and at least 50x
 # faster than vfh_plus in the same run.
-speed_cells = []
-for n in ("5", "10", "15"):
-    h = summary["agents"].get("hybrid_sac", {}).get(n, {}).get("planning_time_ms")
-    v = summary["agents"].get("vfh_plus", {}).get(n, {}).get("planning_time_ms")
-    if h and v:
-        times = v["median"] / h["median"]
-        cell = (f"N = {n}: {h['median']:.3g} ms against vfh_plus's {v['median']:.3g} ms, "
-                f"{times:.0f}x ({'met' if times >= 50 else 'missed'} the 50x)")
-        if n == "15":
-            cell += f", {'within' if h['median'] <= 0.2 else 'over'} the 0.2 ms"
-        speed_cells.append(cell)
+def speed_cells_of(summary_):
+    cells = []
+    for n in ("5", "10", "15"):
+        h = summary_["agents"].get("hybrid_sac", {}).get(n, {}).get("planning_time_ms")
+        v = summary_["agents"].get("vfh_plus", {}).get(n, {}).get("planning_time_ms")
+        if h and v:
+            times = v["median"] / h["median"]
+            cell = (f"N = {n}: {h['median']:.3g} ms against vfh_plus's {v['median']:.3g} ms, "
+                    f"{times:.0f}x ({'met' if times >= 50 else 'missed'} the 50x)")
+            if n == "15":
+                cell += f", {'within' if h['median'] <= 0.2 else 'over'} the 0.2 ms"
+            cells.append(cell)
+    return cells
+
+
+speed_cells = speed_cells_of(summary)
 speed_line = "; ".join(speed_cells) if speed_cells else "not benched"
+# The same two agents alone, one worker (scripts/reproduce.sh's results/timing/): the target's
+# "on one core", without the oracle's planning beside them.
+timing_runs = [json.load(open(os.path.join(root, "timing", f"run{r}", "summary.json")))
+               for r in (1, 2, 3)
+               if os.path.exists(os.path.join(root, "timing", f"run{r}", "summary.json"))]
+timing_line = "not measured"
+if timing_runs:
+    # The median over the runs of each agent's median, per N, in the summary's own shape.
+    merged = {"agents": {}}
+    for agent in ("hybrid_sac", "vfh_plus"):
+        for n in ("5", "10", "15"):
+            medians = [t["agents"].get(agent, {}).get(n, {}).get("planning_time_ms", {}).get("median")
+                       for t in timing_runs]
+            medians = [m for m in medians if m]
+            if medians:
+                merged["agents"].setdefault(agent, {})[n] = {
+                    "planning_time_ms": {"median": statistics.median(medians)}}
+    timing_cells = speed_cells_of(merged)
+    per_run = "; ".join(
+        "run %d: %s" % (i + 1, ", ".join(
+            "N = %s %.3g / %.3g ms" % (n, t["agents"]["hybrid_sac"][n]["planning_time_ms"]["median"],
+                                       t["agents"]["vfh_plus"][n]["planning_time_ms"]["median"])
+            for n in ("5", "10", "15")))
+        for i, t in enumerate(timing_runs))
+    timing_line = ("; ".join(timing_cells) + f" (the median of {len(timing_runs)} runs' medians; "
+                   f"hybrid_sac / vfh_plus per run, {per_run})")
 
 # The Python module: step overhead, VectorEnv throughput, a Python agent in Table 1.
 python_section = "Not measured (run scripts/reproduce.sh)."
@@ -666,7 +697,10 @@ build's run with the shipped settings. The training success counts sampled
 actions (exploration); the bench's uses the
 evaluation rule below.
 Success on the kept sets, the paper's figures as the floor: {targets_line}.
-Planning time per successful episode, median: {speed_line}.
+Planning time per successful episode, median, in the bench above (two workers, each agent
+beside the others, the oracle's search included): {speed_line}. The same two agents alone on
+one core (`results/timing/run1..3`: `build/ortamp bench --agents hybrid_sac,vfh_plus --objects 5,10,15
+--episodes 50 --jobs 1`, three times, by `scripts/reproduce.sh` after the bench): {timing_line}.
 
 {curves_table}
 
