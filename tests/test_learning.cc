@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -188,6 +189,16 @@ class HybridSacFiles : public ::testing::Test {
       if (a.object != 0) out.push_back({o, a.object, spotOf(o, a.place[0], a.place[1])});
     }
     return out;
+  }
+  // relocations() of a fresh agent that samples its actions (eval_mode 0: many spots), with
+  // `settings` applied before it is initialised.
+  std::vector<Relocation> sampledRelocations(const std::map<std::string, double>& settings,
+                                             int seeds) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("eval_mode", 0);
+    for (const auto& [name, value] : settings) agent->setParam(name, value);
+    agent->initialize(5, 8);
+    return relocations(*agent, seeds);
   }
   // A setting out of its range: act refuses it with one line that names it.
   void expectActRefuses(const std::string& name, double value, const std::string& message) {
@@ -447,13 +458,9 @@ TEST_F(HybridSacFiles, TheWayInOrderIsWhatTheNetworksSeeAndChooseFrom) {
 TEST_F(HybridSacFiles, SnappedSpotsKeepTheirDistanceToTheSideWalls) {
   const double wall = 0.07;
   for (double w : {wall, 0.0}) {
-    auto agent = makeLearned("hybrid_sac");
-    agent->setParam("eval_mode", 0);  // sampled: many spots
-    agent->setParam("snap_wall_m", w);
-    agent->setParam("log_std_min", 1);  // wide draws: tanh puts many at the place bounds
-    agent->setParam("log_std_max", 2);
-    agent->initialize(5, 8);
-    const std::vector<Relocation> moves = relocations(*agent, 80);
+    // Wide draws: tanh puts many at the place bounds.
+    const std::vector<Relocation> moves =
+        sampledRelocations({{"snap_wall_m", w}, {"log_std_min", 1}, {"log_std_max", 2}}, 80);
     int near_wall = 0;
     for (const auto& [o, object, spot] : moves)
       near_wall +=
@@ -472,14 +479,11 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepTheirDistanceToTheSideWalls) {
 TEST_F(HybridSacFiles, SnappedSpotsKeepOutOfTheTargetsWayIn) {
   const double way = 0.115;
   for (double w : {way, 0.0}) {
-    auto agent = makeLearned("hybrid_sac");
-    agent->setParam("eval_mode", 0);  // sampled: many spots
-    agent->setParam("snap_target_way_m", w);
-    agent->setParam("snap_approach_m", 0);  // its strips behind objects cover much of the way
-    agent->setParam("log_std_min", -1);     // draws over much of the board
-    agent->setParam("log_std_max", 0);
-    agent->initialize(5, 8);
-    const std::vector<Relocation> moves = relocations(*agent, 120);
+    // Draws over much of the board, without the strips behind objects (they cover much of the
+    // target's way in).
+    const std::vector<Relocation> moves = sampledRelocations(
+        {{"snap_target_way_m", w}, {"snap_approach_m", 0}, {"log_std_min", -1}, {"log_std_max", 0}},
+        120);
     int in_way = 0;
     for (const auto& [o, object, spot] : moves) {
       const ObjectXY& t = o.positions[0];
