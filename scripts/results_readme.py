@@ -754,10 +754,11 @@ the losses' π_d and the discrete target entropy, 0.5 · log of the open objects
 scratch 9 + 38, and from the N = 5 checkpoint embedded 14 + 43 at N = 15, against 24 + 64 for
 the N = 5 model embedded with the rules of the time; their training success over the last 100
 episodes stayed at 11-27 % and 13-34 % throughout. The rules cost act time: bench_micro's act at
-N = 15 is {figure('BM_HybridSacAct/15/1/1')} (24.7 us before them, 41.2 us when every object's
-corridor was tested and the forward rerun for each skipped candidate; `choose()` now ranks the
-candidates once and tests each only when its turn comes, with the same actions in all 600
-validation episodes). On validation seed 8 at N = 10, one act took 15.6 us on average with the
+N = 15 is {figure('BM_HybridSacAct/15/1/1')} (24.7 us before them). In a first form every
+object's corridor was tested and the forward rerun for each skipped candidate (41.2 us);
+`choose()` now ranks the candidates once and tests each only when its turn comes, with the same
+actions in all 600 validation episodes (34.5 us in the run right after that change, on a quiet
+machine: this figure moves by about 20 % between runs). On validation seed 8 at N = 10, one act took 15.6 us on average with the
 rules and 14.4 us without them (`--jobs 1`).
 
 **How the agent acts at evaluation time** (`scripts/eval_modes.sh`: the shipped models, 50
