@@ -55,6 +55,8 @@
 // nor does it lie in front of the target within that distance of its line (at N = 15 the policy
 // moved the target's blocker a few centimetres along that line, again and again). In a state met
 // before (eval_mode 3), tried_spot_m (0.02 m) keeps it also off the spots already sent there.
+// Those two, like reach_first and min_move_m, apply in act only: explore snaps as the shipped
+// models were trained, and a model file's values of them are not read.
 //
 // Curriculum over N (startFrom, `ortamp train --init-from`): the networks of a smaller N are
 // embedded so that they act on the target and the first obstacles of their view (the nearest the
@@ -295,7 +297,7 @@ class HybridSac : public LearningAgent {
                                 bool sample) {
     if (sample) {
       const Action a = plainAction(state, true);
-      return {snapped(obs, toObservationIndex(a)), a.object};
+      return {snapped(obs, toObservationIndex(a), true), a.object};
     }
     const Action argmax = plainAction(state, false, &skipped_);  // fills logits_
     ranked_.clear();
@@ -313,14 +315,14 @@ class HybridSac : public LearningAgent {
         if (pass == 1 && !open(obs, k)) continue;
         Action a = argmax;
         a.object = k;
-        const Action out = snapped(obs, toObservationIndex(a));
+        const Action out = snapped(obs, toObservationIndex(a), true);
         if (out.object == 0 || moves(obs, out)) return {out, k};
         last = {out, k};
       }
       if (last) return *last;  // none moves its object: the last one left
     }
     assert(false && "pass 2 tries every candidate");
-    return {snapped(obs, toObservationIndex(argmax)), argmax.object};
+    return {snapped(obs, toObservationIndex(argmax), true), argmax.object};
   }
 
   // min_move_m: does the relocation take its object at least that far? The snap moves a spot to
@@ -341,10 +343,10 @@ class HybridSac : public LearningAgent {
       a.object = static_cast<int>(train_rng_() % static_cast<uint64_t>(num_objects_));
       a.base = {unitSymmetric(train_rng_), unitSymmetric(train_rng_)};
       a.place = {unitSymmetric(train_rng_), unitSymmetric(train_rng_)};
-      return snapped(obs, a);
+      return snapped(obs, a, false);
     }
     const std::vector<float>& state = viewOf(obs, &view_, &view_state_);
-    return snapped(obs, toObservationIndex(policyAction(state, true, train_rng_)));
+    return snapped(obs, toObservationIndex(policyAction(state, true, train_rng_)), false);
   }
 
   // ---- learning ----
@@ -606,8 +608,10 @@ class HybridSac : public LearningAgent {
     if (model) {
       // A model written before obstacle_order existed saw the environment's numbering; other
       // settings it lacks (how to act or snap) keep their current values.
-      learning::paramsFromJson(*this, text, path, {"eval_mode", "reach_first", "min_move_m"},
-                               learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
+      learning::paramsFromJson(
+          *this, text, path,
+          {"eval_mode", "reach_first", "min_move_m", "snap_target_way_m", "tried_spot_m"},
+          learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
     } else {
       learning::paramsFromJson(*this, text, path, {}, learning::MissingParams::kRefuse);
     }
@@ -691,7 +695,8 @@ class HybridSac : public LearningAgent {
   // the objects other than the one moved and (snap_approach_m > 0) has a clear way in, or keeps
   // the gap alone when no spot has both; unchanged for the target, when already clear, or when no
   // spot keeps the gap (a full board).
-  Action snapped(const Observation& obs, Action a) {
+  // `acting`: act's call; the act-only rules (the target's way in, the spots tried) apply.
+  Action snapped(const Observation& obs, Action a, bool acting) {
     snap_.reset();
     const double mode = *snap_spot_, gap = *snap_gap_m_, approach = *snap_approach_m_,
                  wall = *snap_wall_m_;
@@ -728,7 +733,7 @@ class HybridSac : public LearningAgent {
     const double tried_m = *tried_spot_m_;
     if (!(tried_m >= 0 && tried_m < 1))
       throw UserError("hybrid_sac: tried_spot_m must be in [0, 1) m");
-    if (tried_ && tried_m > 0)
+    if (acting && tried_ && tried_m > 0)
       for (const ObjectXY& t : *tried_)
         shadows.push_back({t.x_m - tried_m, t.x_m + tried_m, t.y_m - tried_m, t.y_m + tried_m});
     // The target's way in (snap_target_way_m > 0): a relocated obstacle is not set down in front of
@@ -736,7 +741,7 @@ class HybridSac : public LearningAgent {
     const double way = *snap_target_way_m_;
     if (!(way >= 0 && way < 1))
       throw UserError("hybrid_sac: snap_target_way_m must be in [0, 1) m");
-    if (way > 0)
+    if (acting && way > 0)
       shadows.push_back({board.x_min_m - 1, obs.positions[0].x_m + obs.object_radius_m,
                          obs.positions[0].y_m - way, obs.positions[0].y_m + way});
     std::optional<ObjectXY> spot = nearestClearSpot(others, wanted, keep_out, board, shadows);

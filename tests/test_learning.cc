@@ -500,6 +500,32 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepOutOfTheTargetsWayIn) {
   expectActRefuses("snap_target_way_m", -1, "snap_target_way_m must be in [0, 1) m");
 }
 
+// The act-only rules leave training as it was: explore's actions, snap included, are the same
+// with snap_target_way_m and tried_spot_m at 0 as at their defaults (while act's differ).
+TEST_F(HybridSacFiles, ExploreSnapsWithoutTheActOnlyRules) {
+  auto with = makeLearned("hybrid_sac"), without = makeLearned("hybrid_sac");
+  for (auto* agent : {with.get(), without.get()}) {
+    agent->setParam("learning_starts", 0);  // the policy's own draws
+    agent->setParam("snap_approach_m", 0);  // as in SnappedSpotsKeepOutOfTheTargetsWayIn
+    agent->setParam("log_std_min", -1);
+    agent->setParam("log_std_max", 0);
+    agent->initialize(5, 8);
+  }
+  without->setParam("snap_target_way_m", 0);
+  without->setParam("tried_spot_m", 0);
+  int in_way = 0;
+  for (uint64_t seed = 1; seed <= 120; ++seed) {
+    const Observation o = observe5(seed);
+    const Action a = with->explore(o), b = without->explore(o);
+    ASSERT_EQ(a.object, b.object) << seed;
+    ASSERT_EQ(a.place, b.place) << seed;
+    const ObjectXY spot = spotOf(o, a.place[0], a.place[1]), &t = o.positions[0];
+    in_way += a.object != 0 && spot.x_m < t.x_m + o.object_radius_m &&
+              std::abs(spot.y_m - t.y_m) < 0.115 - 1e-9;
+  }
+  EXPECT_GT(in_way, 0) << "no explored spot was in the target's way: the test is idle";
+}
+
 // tried_spot_m: in a state met again (eval_mode 3, after a failure), the next object's snapped
 // spot keeps out of the square around the spot sent there before; with 0 it is often the same
 // spot (the continuous head does not depend on the object).
