@@ -33,6 +33,9 @@
 // the 1515 steps of its failed validation episodes on them (results/README.md).
 // min_move_m (0.03 m, act only): the argmax also skips a relocation whose snapped spot is nearer
 // than that to where its object stands (moves()).
+// base_on_rail (1, act only): a base command past either end of the base's rail is brought back
+// to that end. The command range runs past the rail at the shelf (sim/scene_config.h), and such a
+// command fails its base move: 14 of the failed steps of the N = 10 validation episodes.
 //
 // Spot snapping (snap_spot = 1, the default): the spot a_c2 names is moved to the nearest spot
 // that keeps snap_gap_m to every other object (sim/clear_spot.h) before the environment sees it,
@@ -55,8 +58,11 @@
 // nor does it lie in front of the target within that distance of its line (at N = 15 the policy
 // moved the target's blocker a few centimetres along that line, again and again). In a state met
 // before (eval_mode 3), tried_spot_m (0.02 m) keeps it also off the spots already sent there.
-// Those two, like reach_first and min_move_m, apply in act only: explore snaps as the shipped
-// models were trained, and a model file's values of them are not read.
+// In act the side walls are kept act_snap_wall_m (0.075 m) away instead: the gripper's linkage
+// stands 72 mm either side of the object at yaw 0, so at the trained 0.07 m it meets the wall
+// (93 of the failed placements of the N = 15 validation episodes on seed 8 did).
+// Those three, like reach_first, min_move_m and base_on_rail, apply in act only: explore snaps as
+// the shipped models were trained, and a model file's values of them are not read.
 //
 // Curriculum over N (startFrom, `ortamp train --init-from`): the networks of a smaller N are
 // embedded so that they act on the target and the first obstacles of their view (the nearest the
@@ -222,6 +228,9 @@ class HybridSac : public LearningAgent {
         min_move_m,
         "act: the argmax skips a relocation whose snapped spot is nearer than this to "
         "the object, m (0: none)");
+    ORTAMP_HSAC_PARAM(base_on_rail,
+                      "act: 1 a base command past an end of the rail is brought back to it; 0 it "
+                      "is not");
     ORTAMP_HSAC_PARAM(snap_spot, "1: move the place spot to the nearest one clear of all objects");
     ORTAMP_HSAC_PARAM(snap_gap_m, "gap a snapped spot keeps to every other object, m");
     ORTAMP_HSAC_PARAM(snap_approach_m,
@@ -229,6 +238,9 @@ class HybridSac : public LearningAgent {
                       "(0: any)");
     ORTAMP_HSAC_PARAM(snap_wall_m,
                       "a snapped spot stays this far from the side walls, m (0: the place bounds)");
+    ORTAMP_HSAC_PARAM(act_snap_wall_m,
+                      "act: a snapped spot stays this far from the side walls instead, m (0: "
+                      "snap_wall_m)");
     ORTAMP_HSAC_PARAM(snap_target_way_m,
                       "a snapped spot keeps out of the target's way in, this far either side of "
                       "its line along x, m (0: it may block it)");
@@ -264,6 +276,8 @@ class HybridSac : public LearningAgent {
       throw UserError("hybrid_sac: reach_first must be 0 or 1");
     if (!(*min_move_m_ >= 0 && *min_move_m_ < 1))
       throw UserError("hybrid_sac: min_move_m must be in [0, 1) m");
+    if (*base_on_rail_ != 0 && *base_on_rail_ != 1)
+      throw UserError("hybrid_sac: base_on_rail must be 0 or 1");
     const std::vector<float>& state = viewOf(obs, &view_, &view_state_);
     tried_ = nullptr;
     if (mode == 3) {
@@ -278,13 +292,27 @@ class HybridSac : public LearningAgent {
       chosen.push_back(object);
       if (action.object != 0) tried_->push_back(spotOf(obs, action.place[0], action.place[1]));
       tried_ = nullptr;
-      return action;
+      return onRail(obs, action);
     }
     // After a failed step the state is the one the failed action was chosen in.
     const bool repeat = mode == 2 && obs.state == last_state_;
     last_state_ = obs.state;
     skipped_.clear();
-    return choose(obs, state, mode == 0 || repeat).first;
+    return onRail(obs, choose(obs, state, mode == 0 || repeat).first);
+  }
+
+  // base_on_rail: each base command past an end of the rail, moved to that end (a micrometre
+  // inside, so the way back through [-1, 1] keeps it on the rail).
+  Action onRail(const Observation& obs, Action a) const {
+    if (*base_on_rail_ == 0) return a;
+    constexpr double kInside_m = 1e-6;
+    for (double& u : a.base) {
+      const double x_m = baseOf(obs, u);
+      const double on_m =
+          std::clamp(x_m, obs.base_x_min_m + kInside_m, obs.base_x_max_m - kInside_m);
+      if (on_m != x_m) u = baseUnit(obs, on_m);
+    }
+    return a;
   }
 
   // The plain actor's argmax over the objects not in skipped_ (view indices), or a sample, with
@@ -608,10 +636,10 @@ class HybridSac : public LearningAgent {
     if (model) {
       // A model written before obstacle_order existed saw the environment's numbering; other
       // settings it lacks (how to act or snap) keep their current values.
-      learning::paramsFromJson(
-          *this, text, path,
-          {"eval_mode", "reach_first", "min_move_m", "snap_target_way_m", "tried_spot_m"},
-          learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
+      learning::paramsFromJson(*this, text, path,
+                               {"eval_mode", "reach_first", "min_move_m", "base_on_rail",
+                                "act_snap_wall_m", "snap_target_way_m", "tried_spot_m"},
+                               learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
     } else {
       learning::paramsFromJson(*this, text, path, {}, learning::MissingParams::kRefuse);
     }
@@ -699,13 +727,18 @@ class HybridSac : public LearningAgent {
   Action snapped(const Observation& obs, Action a, bool acting) {
     snap_.reset();
     const double mode = *snap_spot_, gap = *snap_gap_m_, approach = *snap_approach_m_,
-                 wall = *snap_wall_m_;
+                 act_wall = *act_snap_wall_m_,
+                 wall = acting && act_wall > 0 ? act_wall : *snap_wall_m_;
     if (mode != 0 && mode != 1) throw UserError("hybrid_sac: snap_spot must be 0 or 1");
     if (!(gap >= 0 && gap < 1)) throw UserError("hybrid_sac: snap_gap_m must be in [0, 1) m");
     if (!(approach >= 0 && approach < 1))
       throw UserError("hybrid_sac: snap_approach_m must be in [0, 1) m");
-    if (!(wall >= 0 && wall < 0.5 * (obs.workspace_y_max_m - obs.workspace_y_min_m)))
+    const double half_width_m = 0.5 * (obs.workspace_y_max_m - obs.workspace_y_min_m);
+    if (!(*snap_wall_m_ >= 0 && *snap_wall_m_ < half_width_m))
       throw UserError("hybrid_sac: snap_wall_m must be at least 0 m and leave some of the board");
+    if (!(act_wall >= 0 && act_wall < half_width_m))
+      throw UserError(
+          "hybrid_sac: act_snap_wall_m must be at least 0 m and leave some of the board");
     if (mode == 0 || a.object == 0) return a;
     std::vector<ObjectXY> others;
     for (size_t i = 0; i < obs.positions.size(); ++i)
@@ -951,8 +984,8 @@ class HybridSac : public LearningAgent {
       *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *actor_delay_,
       *alpha_d_init_, *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_,
       *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_,
-      *reach_first_, *min_move_m_, *snap_spot_, *snap_gap_m_, *snap_approach_m_, *snap_wall_m_,
-      *snap_target_way_m_, *tried_spot_m_, *obstacle_order_;
+      *reach_first_, *min_move_m_, *base_on_rail_, *snap_spot_, *snap_gap_m_, *snap_approach_m_,
+      *snap_wall_m_, *act_snap_wall_m_, *snap_target_way_m_, *tried_spot_m_, *obstacle_order_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};

@@ -704,7 +704,7 @@ one core (`results/timing/run1..3`: `build/ortamp bench --agents hybrid_sac,vfh_
 
 {curves_table}
 
-**Four rules for how act chooses, for the crowded boards** (evaluation only: training is the
+**Rules for how act chooses, for the crowded boards** (evaluation only: training is the
 paper's; each overridable with `--param hybrid_sac.NAME=V`). On validation seed 8 at N = 15, the
 shipped models of commit acd39b3 failed 101 of 150 episodes, and in them 421 of the 1515 steps
 were grasps of an obstacle whose every approach corridor held another object (the instance
@@ -738,7 +738,27 @@ and the same on `results/eval_mode/validation` with 50):
 | + `reach_first` | 48 + 148 | 40 + 126 | 22 + 57 |
 | + `min_move_m` | 48 + 148 | 40 + 130 | 24 + 64 |
 | + `snap_target_way_m` | 48 + 148 | 41 + 130 | 28 + 76 |
-| + `tried_spot_m` (shipped) | 48 + 149 | 43 + 136 | 28 + 77 |
+| + `tried_spot_m` | 48 + 149 | 43 + 136 | 28 + 77 |
+| + `base_on_rail` | 48 + 149 | 44 + 137 | 28 + 78 |
+| + `act_snap_wall_m` (shipped) | 48 + 149 | 47 + 140 | 29 + 81 |
+
+Two more, added in a later session for the failed steps that were left: a base command past
+the rail's end at the shelf (the command range runs past it, `sim/scene_config.h`) failed its
+base move in 14 of the failed steps at N = 10 (`base_on_rail` = 1 brings it back to the rail's
+end; `Observation::base_x_min_m` and `base_x_max_m` are the rail's limits), and 93 of the failed
+placements at N = 15 on seed 8 met a side wall with the gripper's linkage, every one of them at
+the snap's wall distance of 0.07 m: the linkage stands 72 mm either side of the object at yaw 0
+(`scenes/README.md`). `act_snap_wall_m` = 0.075 m keeps the walls that far in act (explore keeps
+the trained `snap_wall_m`, 0.07 m; 0.0725 / 0.073 / 0.075 / 0.0775 / 0.08 m: N = 10 47+140,
+47+140, 47+140, 43+137, 43+140; N = 15 29+81, 29+81, 29+81, 29+81, 28+81, the first and fourth
+without `base_on_rail`). Tried with them and not kept: a stricter reach test for `reach_first`,
+the gripper's outline swept along each approach (the fingers' 0.06 m strip and, from 20 mm
+behind the grasp point, the knuckles and linkage, 0.072 m either side): it told the failed
+grasps of the N = 15 seed-8 episodes well (297 of 386 failed grasps and 4 of 1058 successful
+ones were blocked by it) and cut the failed grasps from 386 to 229, but success moved by one
+episode (N = 5 48+148, N = 10 48+140, N = 15 29+82): the steps it saves go to relocations that
+do not clear the target. A wider approach strip for the snap, 0.1 / 0.105 / 0.11 m: N = 10
+46+141, 46+139, 46+135; N = 15 28+74, 27+66, 27+68.
 
 Tried with them and not kept: the target whenever the corridor rule finds it open (41 + 129 and
 24 + 65 against 40 + 130 and 24 + 64 at N = 10 and 15); a wider corridor in the rule, 0.07 or

@@ -161,6 +161,8 @@ Observation Env::observe() const {
   o.approach_corridor = s.corridor;
   o.base_command_min_m = s.env.base_command_min_m;
   o.base_command_max_m = s.env.base_command_max_m;
+  o.base_x_min_m = s.base.x_min_m;
+  o.base_x_max_m = s.base.x_max_m;
   const ObjectXY lo = placeCommand(-1, -1), hi = placeCommand(1, 1);
   o.place_x_min_m = lo.x_m;
   o.place_y_min_m = lo.y_m;

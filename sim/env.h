@@ -58,6 +58,9 @@ struct Observation {
   CorridorConfig approach_corridor;
   // The action mapping, so agents can aim: [-1, 1] -> metres.
   double base_command_min_m = 0, base_command_max_m = 0;
+  // The base's rail limits (the far one keeps the chassis its gap from the shelf): a base
+  // command outside them fails sub-action (i) or (iii).
+  double base_x_min_m = 0, base_x_max_m = 0;
   double place_x_min_m = 0, place_x_max_m = 0, place_y_min_m = 0, place_y_max_m = 0;
   // Ground-truth checks for non-learned agents (owned by the Env; valid until the next step).
   FeasibilityQuery* query = nullptr;

@@ -28,6 +28,11 @@ inline double baseUnit(const Observation& o, double base_x_m) {
   return toUnit(base_x_m, o.base_command_min_m, o.base_command_max_m);
 }
 
+// The base position, metres, an a_c1 value commands (the inverse of baseUnit).
+inline double baseOf(const Observation& o, double u) {
+  return o.base_command_min_m + 0.5 * (u + 1) * (o.base_command_max_m - o.base_command_min_m);
+}
+
 inline Action relocationAction(const Observation& o, int id, const ObjectXY& spot,
                                double base_x_m) {
   Action a;

@@ -455,12 +455,13 @@ TEST_F(HybridSacFiles, TheWayInOrderIsWhatTheNetworksSeeAndChooseFrom) {
 
 // snap_wall_m: no snapped spot lies nearer a side wall than snap_wall_m (the open gripper's
 // fingers stand beside the object); with 0 the same policy's spots do, so the check is not idle.
+// (act_snap_wall_m = 0: act keeps snap_wall_m, as explore does.)
 TEST_F(HybridSacFiles, SnappedSpotsKeepTheirDistanceToTheSideWalls) {
   const double wall = 0.07;
   for (double w : {wall, 0.0}) {
     // Wide draws: tanh puts many at the place bounds.
-    const std::vector<Relocation> moves =
-        sampledRelocations({{"snap_wall_m", w}, {"log_std_min", 1}, {"log_std_max", 2}}, 80);
+    const std::vector<Relocation> moves = sampledRelocations(
+        {{"snap_wall_m", w}, {"act_snap_wall_m", 0}, {"log_std_min", 1}, {"log_std_max", 2}}, 80);
     int near_wall = 0;
     for (const auto& [o, object, spot] : moves)
       near_wall +=
@@ -472,6 +473,65 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepTheirDistanceToTheSideWalls) {
       EXPECT_GT(near_wall, 0) << "no spot came near a wall without the rule: the check is idle";
   }
   expectActRefuses("snap_wall_m", 0.5, "snap_wall_m must be at least 0 m");
+}
+
+// act_snap_wall_m: in act the walls are kept that far instead (the linkage is 72 mm either side of
+// the object), so no spot lies between snap_wall_m and it; with 0 many do (at the place bounds).
+TEST_F(HybridSacFiles, ActKeepsItsOwnDistanceToTheSideWalls) {
+  const double trained = 0.07, acting = 0.075;
+  for (double w : {acting, 0.0}) {
+    const std::vector<Relocation> moves = sampledRelocations(
+        {{"snap_wall_m", trained}, {"act_snap_wall_m", w}, {"log_std_min", 1}, {"log_std_max", 2}},
+        80);
+    int inside = 0;
+    for (const auto& [o, object, spot] : moves) {
+      const double to_wall =
+          std::min(spot.y_m - o.workspace_y_min_m, o.workspace_y_max_m - spot.y_m);
+      EXPECT_GE(to_wall, trained - 1e-9);
+      inside += to_wall < acting - 1e-9;
+    }
+    ASSERT_GT(moves.size(), 40u);
+    if (w > 0)
+      EXPECT_EQ(inside, 0);
+    else
+      EXPECT_GT(inside, 0) << "no spot came within act_snap_wall_m of a wall: the check is idle";
+  }
+  expectActRefuses("act_snap_wall_m", 0.5, "act_snap_wall_m must be at least 0 m");
+}
+
+// base_on_rail: act's base commands stay on the base's rail (the command range runs past its end
+// at the shelf); with 0 wide draws send some past it, and the environment fails their base move.
+TEST_F(HybridSacFiles, BaseCommandsStayOnTheRail) {
+  for (double on : {1.0, 0.0}) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("eval_mode", 0);
+    agent->setParam("base_on_rail", on);
+    agent->setParam("log_std_min", 1);  // wide draws: tanh puts many at the command bounds
+    agent->setParam("log_std_max", 2);
+    agent->initialize(5, 8);
+    int off_rail = 0, commands = 0;
+    for (uint64_t seed = 1; seed <= 40; ++seed) {
+      const Observation o = observe5(seed);
+      EXPECT_EQ(o.base_x_max_m, scene_.base.x_max_m);
+      EXPECT_EQ(o.base_x_min_m, scene_.base.x_min_m);
+      agent->reset(seed);
+      const Action a = agent->act(o);
+      for (double u : a.base) {
+        const double x_m = baseOf(o, u);
+        off_rail += x_m > o.base_x_max_m || x_m < o.base_x_min_m;
+        ++commands;
+      }
+      const StepResult r = env5_.step(a);
+      if (on == 1) {
+        EXPECT_EQ(r.info.cause.find("would bring the chassis"), std::string::npos);
+      }
+    }
+    if (on == 1)
+      EXPECT_EQ(off_rail, 0);
+    else
+      EXPECT_GT(off_rail, commands / 10) << "no command left the rail without the rule: idle";
+  }
+  expectActRefuses("base_on_rail", 2, "base_on_rail must be 0 or 1");
 }
 
 // snap_target_way_m: no snapped spot lies in front of the target within the setting of its line
@@ -501,7 +561,8 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepOutOfTheTargetsWayIn) {
 }
 
 // The act-only rules leave training as it was: explore's actions, snap included, are the same
-// with snap_target_way_m and tried_spot_m at 0 as at their defaults (while act's differ).
+// with snap_target_way_m, tried_spot_m, act_snap_wall_m and base_on_rail at 0 as at their defaults
+// (while act's differ).
 TEST_F(HybridSacFiles, ExploreSnapsWithoutTheActOnlyRules) {
   auto with = makeLearned("hybrid_sac"), without = makeLearned("hybrid_sac");
   for (auto* agent : {with.get(), without.get()}) {
@@ -513,6 +574,8 @@ TEST_F(HybridSacFiles, ExploreSnapsWithoutTheActOnlyRules) {
   }
   without->setParam("snap_target_way_m", 0);
   without->setParam("tried_spot_m", 0);
+  without->setParam("act_snap_wall_m", 0);
+  without->setParam("base_on_rail", 0);
   int in_way = 0;
   for (uint64_t seed = 1; seed <= 120; ++seed) {
     const Observation o = observe5(seed);
