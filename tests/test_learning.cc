@@ -200,6 +200,14 @@ class HybridSacFiles : public ::testing::Test {
     agent->initialize(5, 8);
     return relocations(*agent, seeds);
   }
+  // How many of the spots lie nearer a side wall than wall_m.
+  static int nearerTheWalls(const std::vector<Relocation>& moves, double wall_m) {
+    int near = 0;
+    for (const auto& [o, object, spot] : moves)
+      near +=
+          std::min(spot.y_m - o.workspace_y_min_m, o.workspace_y_max_m - spot.y_m) < wall_m - 1e-9;
+    return near;
+  }
   // A setting out of its range: act refuses it with one line that names it.
   void expectActRefuses(const std::string& name, double value, const std::string& message) {
     auto agent = makeLearned("hybrid_sac");
@@ -462,10 +470,7 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepTheirDistanceToTheSideWalls) {
     // Wide draws: tanh puts many at the place bounds.
     const std::vector<Relocation> moves = sampledRelocations(
         {{"snap_wall_m", w}, {"act_snap_wall_m", 0}, {"log_std_min", 1}, {"log_std_max", 2}}, 80);
-    int near_wall = 0;
-    for (const auto& [o, object, spot] : moves)
-      near_wall +=
-          std::min(spot.y_m - o.workspace_y_min_m, o.workspace_y_max_m - spot.y_m) < wall - 1e-9;
+    const int near_wall = nearerTheWalls(moves, wall);
     ASSERT_GT(moves.size(), 40u);
     if (w > 0)
       EXPECT_EQ(near_wall, 0);
@@ -483,13 +488,8 @@ TEST_F(HybridSacFiles, ActKeepsItsOwnDistanceToTheSideWalls) {
     const std::vector<Relocation> moves = sampledRelocations(
         {{"snap_wall_m", trained}, {"act_snap_wall_m", w}, {"log_std_min", 1}, {"log_std_max", 2}},
         80);
-    int inside = 0;
-    for (const auto& [o, object, spot] : moves) {
-      const double to_wall =
-          std::min(spot.y_m - o.workspace_y_min_m, o.workspace_y_max_m - spot.y_m);
-      EXPECT_GE(to_wall, trained - 1e-9);
-      inside += to_wall < acting - 1e-9;
-    }
+    EXPECT_EQ(nearerTheWalls(moves, trained), 0);
+    const int inside = nearerTheWalls(moves, acting);
     ASSERT_GT(moves.size(), 40u);
     if (w > 0)
       EXPECT_EQ(inside, 0);
