@@ -60,8 +60,12 @@
 // before (eval_mode 3), tried_spot_m (0.02 m) keeps it also off the spots already sent there.
 // In act the side walls are kept act_snap_wall_m (0.075 m) away instead: the gripper's linkage
 // stands 72 mm either side of the object at yaw 0, so at the trained 0.07 m it meets the wall
-// (93 of the failed placements of the N = 15 validation episodes on seed 8 did).
-// Those three, like reach_first, min_move_m and base_on_rail, apply in act only: explore snaps as
+// (93 of the failed placements of the N = 15 validation episodes on seed 8 did). And failed_spot_m
+// (0.04 m) keeps a spot off the spots of the episode's failed relocations (the state came back
+// unchanged) in every later state too: after a far-away move the next object went to the spot
+// that had just failed. When no spot clears every box, the act-only ones are let go first, then
+// the way-in strips.
+// Those four, like reach_first, min_move_m and base_on_rail, apply in act only: explore snaps as
 // the shipped models were trained, and a model file's values of them are not read.
 //
 // Curriculum over N (startFrom, `ortamp train --init-from`): the networks of a smaller N are
@@ -247,6 +251,9 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(tried_spot_m,
                       "eval_mode 3: in a state met before, a snapped spot keeps out of squares "
                       "this far either side of the spots already sent in it, m (0: none)");
+    ORTAMP_HSAC_PARAM(failed_spot_m,
+                      "act: a snapped spot keeps out of squares this far either side of the spots "
+                      "of the episode's failed relocations, m (0: none)");
     ORTAMP_HSAC_PARAM(obstacle_order,
                       "the order the networks see the obstacles in: 0 the environment's numbering "
                       "(by distance to the robot), 1 by distance to the target's way in");
@@ -264,6 +271,9 @@ class HybridSac : public LearningAgent {
     chosen_in_.clear();
     tried_in_.clear();
     tried_ = nullptr;
+    failed_spots_.clear();
+    last_spot_.reset();
+    last_spot_state_.clear();
   }
 
   // ---- acting ----
@@ -280,6 +290,17 @@ class HybridSac : public LearningAgent {
       throw UserError("hybrid_sac: base_on_rail must be 0 or 1");
     const std::vector<float>& state = viewOf(obs, &view_, &view_state_);
     tried_ = nullptr;
+    // A relocation that left the state as it was failed (its grasp or its placement).
+    if (last_spot_ && obs.state == last_spot_state_) failed_spots_.push_back(*last_spot_);
+    const Action out = onRail(obs, chooseFor(obs, state, mode));
+    last_spot_.reset();
+    if (out.object != 0) last_spot_ = spotOf(obs, out.place[0], out.place[1]);
+    last_spot_state_ = obs.state;
+    return out;
+  }
+
+  // act's action as eval_mode says, before base_on_rail.
+  Action chooseFor(const Observation& obs, const std::vector<float>& state, int mode) {
     if (mode == 3) {
       // In a state met before (after a failure, or a cycle of successes), the best object not yet
       // chosen in it; a sample once every object was. (The view is a function of the state, so
@@ -292,13 +313,13 @@ class HybridSac : public LearningAgent {
       chosen.push_back(object);
       if (action.object != 0) tried_->push_back(spotOf(obs, action.place[0], action.place[1]));
       tried_ = nullptr;
-      return onRail(obs, action);
+      return action;
     }
     // After a failed step the state is the one the failed action was chosen in.
     const bool repeat = mode == 2 && obs.state == last_state_;
     last_state_ = obs.state;
     skipped_.clear();
-    return onRail(obs, choose(obs, state, mode == 0 || repeat).first);
+    return choose(obs, state, mode == 0 || repeat).first;
   }
 
   // base_on_rail: each base command past an end of the rail, moved to that end (a micrometre
@@ -636,10 +657,11 @@ class HybridSac : public LearningAgent {
     if (model) {
       // A model written before obstacle_order existed saw the environment's numbering; other
       // settings it lacks (how to act or snap) keep their current values.
-      learning::paramsFromJson(*this, text, path,
-                               {"eval_mode", "reach_first", "min_move_m", "base_on_rail",
-                                "act_snap_wall_m", "snap_target_way_m", "tried_spot_m"},
-                               learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
+      learning::paramsFromJson(
+          *this, text, path,
+          {"eval_mode", "reach_first", "min_move_m", "base_on_rail", "act_snap_wall_m",
+           "snap_target_way_m", "tried_spot_m", "failed_spot_m"},
+          learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
     } else {
       learning::paramsFromJson(*this, text, path, {}, learning::MissingParams::kRefuse);
     }
@@ -760,6 +782,7 @@ class HybridSac : public LearningAgent {
     if (approach > 0)
       for (const ObjectXY& o : others)
         shadows.push_back({o.x_m, board.x_max_m + 1, o.y_m - approach, o.y_m + approach});
+    const size_t way_in_strips = shadows.size();  // the act-only boxes come after them
     // In a state met before (eval_mode 3), the spots sent there already: the continuous head does
     // not depend on the object, so after a failed placement the next object would go to the same
     // spot, next to the same wall or neighbour.
@@ -769,6 +792,14 @@ class HybridSac : public LearningAgent {
     if (acting && tried_ && tried_m > 0)
       for (const ObjectXY& t : *tried_)
         shadows.push_back({t.x_m - tried_m, t.x_m + tried_m, t.y_m - tried_m, t.y_m + tried_m});
+    // The spots of the episode's failed relocations, in any state: a far-away move changes the
+    // state but not what made the spot fail.
+    const double failed_m = *failed_spot_m_;
+    if (!(failed_m >= 0 && failed_m < 1))
+      throw UserError("hybrid_sac: failed_spot_m must be in [0, 1) m");
+    if (acting && failed_m > 0)
+      for (const ObjectXY& t : failed_spots_)
+        shadows.push_back({t.x_m - failed_m, t.x_m + failed_m, t.y_m - failed_m, t.y_m + failed_m});
     // The target's way in (snap_target_way_m > 0): a relocated obstacle is not set down in front of
     // the target, within snap_target_way_m of its line along x, where it would block it again.
     const double way = *snap_target_way_m_;
@@ -777,7 +808,12 @@ class HybridSac : public LearningAgent {
     if (acting && way > 0)
       shadows.push_back({board.x_min_m - 1, obs.positions[0].x_m + obs.object_radius_m,
                          obs.positions[0].y_m - way, obs.positions[0].y_m + way});
+    // No spot clears every box: the act-only ones go first (explore has none), then the strips.
     std::optional<ObjectXY> spot = nearestClearSpot(others, wanted, keep_out, board, shadows);
+    if (!spot && shadows.size() > way_in_strips && way_in_strips > 0) {
+      shadows.resize(way_in_strips);
+      spot = nearestClearSpot(others, wanted, keep_out, board, shadows);
+    }
     if (!spot && !shadows.empty()) spot = nearestClearSpot(others, wanted, keep_out, board);
     if (!spot) return a;
     const std::array<double, 2> from = a.place;
@@ -985,7 +1021,8 @@ class HybridSac : public LearningAgent {
       *alpha_d_init_, *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_,
       *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_,
       *reach_first_, *min_move_m_, *base_on_rail_, *snap_spot_, *snap_gap_m_, *snap_approach_m_,
-      *snap_wall_m_, *act_snap_wall_m_, *snap_target_way_m_, *tried_spot_m_, *obstacle_order_;
+      *snap_wall_m_, *act_snap_wall_m_, *snap_target_way_m_, *tried_spot_m_, *failed_spot_m_,
+      *obstacle_order_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};
@@ -1001,6 +1038,9 @@ class HybridSac : public LearningAgent {
   std::map<std::vector<float>, std::vector<int>> chosen_in_;      // eval_mode 3: objects by state
   std::map<std::vector<float>, std::vector<ObjectXY>> tried_in_;  // eval_mode 3: spots by state
   std::vector<ObjectXY>* tried_ = nullptr;  // act's state's, while it snaps (else null)
+  std::vector<ObjectXY> failed_spots_;      // the spots of the episode's failed relocations
+  std::optional<ObjectXY> last_spot_;       // act's last relocation's spot, and its state
+  std::vector<float> last_spot_state_;
   struct Snap {
     std::array<double, 2> from, to;  // the actor's spot and the snapped one, in [-1, 1]
   };

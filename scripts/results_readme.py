@@ -740,7 +740,9 @@ and the same on `results/eval_mode/validation` with 50):
 | + `snap_target_way_m` | 48 + 148 | 41 + 130 | 28 + 76 |
 | + `tried_spot_m` | 48 + 149 | 43 + 136 | 28 + 77 |
 | + `base_on_rail` | 48 + 149 | 44 + 137 | 28 + 78 |
-| + `act_snap_wall_m` (shipped) | 48 + 149 | 47 + 140 | 29 + 81 |
+| + `act_snap_wall_m` | 48 + 149 | 47 + 140 | 29 + 81 |
+| + the snap's fallback in order | 48 + 149 | 47 + 142 | 30 + 79 |
+| + `failed_spot_m` (shipped) | 48 + 149 | 48 + 145 | 30 + 80 |
 
 Two more, added in a later session for the failed steps that were left: a base command past
 the rail's end at the shelf (the command range runs past it, `sim/scene_config.h`) failed its
@@ -759,6 +761,16 @@ ones were blocked by it) and cut the failed grasps from 386 to 229, but success 
 episode (N = 5 48+148, N = 10 48+140, N = 15 29+82): the steps it saves go to relocations that
 do not clear the target. A wider approach strip for the snap, 0.1 / 0.105 / 0.11 m: N = 10
 46+141, 46+139, 46+135; N = 15 28+74, 27+66, 27+68.
+
+And two for the spot, from the same sessions' traces of N = 15: when no spot cleared every box,
+the snap let them all go at once, the target's way and the tried spots with the way-in strips,
+and the next object went to the same failing spot (object after object, in states that differed
+only by a far-away move). Now the act-only boxes go first and the way-in strips only after them
+("the snap's fallback in order" above), and `failed_spot_m` = 0.04 m keeps a spot out of squares
+that far either side of the spots of the episode's failed relocations (a step that left the state
+as it was; its grasp may have been what failed) in every later state, where `tried_spot_m` holds
+only in the state met again (0.02 / 0.03 / 0.04 / 0.05 / 0.06 m: N = 10 47+143, 48+143, 48+145,
+47+145, 47+145; N = 15 30+77, 29+78, 30+80, 30+80, 29+77).
 
 Tried with them and not kept: the target whenever the corridor rule finds it open (41 + 129 and
 24 + 65 against 40 + 130 and 24 + 64 at N = 10 and 15); a wider corridor in the rule, 0.07 or

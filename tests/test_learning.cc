@@ -372,6 +372,7 @@ TEST_F(HybridSacFiles, ArgmaxModeResamplesOnlyAfterAnUnchangedState) {
   auto agent = makeLearned("hybrid_sac");
   agent->initialize(5, 4);
   agent->setParam("eval_mode", 1);
+  agent->setParam("failed_spot_m", 0);  // else the second act moves off the first's spot
   agent->reset(1);
   const Observation o = observe5(5);
   const Action first = agent->act(o);
@@ -561,8 +562,8 @@ TEST_F(HybridSacFiles, SnappedSpotsKeepOutOfTheTargetsWayIn) {
 }
 
 // The act-only rules leave training as it was: explore's actions, snap included, are the same
-// with snap_target_way_m, tried_spot_m, act_snap_wall_m and base_on_rail at 0 as at their defaults
-// (while act's differ).
+// with snap_target_way_m, tried_spot_m, act_snap_wall_m, base_on_rail and failed_spot_m at 0 as at
+// their defaults (while act's differ).
 TEST_F(HybridSacFiles, ExploreSnapsWithoutTheActOnlyRules) {
   auto with = makeLearned("hybrid_sac"), without = makeLearned("hybrid_sac");
   for (auto* agent : {with.get(), without.get()}) {
@@ -576,6 +577,7 @@ TEST_F(HybridSacFiles, ExploreSnapsWithoutTheActOnlyRules) {
   without->setParam("tried_spot_m", 0);
   without->setParam("act_snap_wall_m", 0);
   without->setParam("base_on_rail", 0);
+  without->setParam("failed_spot_m", 0);
   int in_way = 0;
   for (uint64_t seed = 1; seed <= 120; ++seed) {
     const Observation o = observe5(seed);
@@ -598,6 +600,7 @@ TEST_F(HybridSacFiles, AStateMetAgainGetsASpotAwayFromTheOnesTriedThere) {
     auto agent = makeLearned("hybrid_sac");
     agent->setParam("eval_mode", 3);
     agent->setParam("tried_spot_m", t);
+    agent->setParam("failed_spot_m", 0);  // the rule for any state, which would hide this one
     agent->initialize(5, 8);
     int near = 0, pairs = 0;
     for (uint64_t seed = 1; seed <= 40; ++seed) {
@@ -617,6 +620,36 @@ TEST_F(HybridSacFiles, AStateMetAgainGetsASpotAwayFromTheOnesTriedThere) {
       EXPECT_GT(near, pairs / 4) << "without the rule the spots differed anyway: the test is idle";
   }
   expectActRefuses("tried_spot_m", 1, "tried_spot_m must be in [0, 1) m");
+}
+
+// failed_spot_m: a relocation whose step left the state as it was failed, and its spot stays out
+// of that square for the rest of the episode. eval_mode 1 keeps no memory by state, so with 0 the
+// argmax sends the same object to the same spot again; with the rule the spot moves off it.
+TEST_F(HybridSacFiles, TheSpotOfAFailedRelocationIsKeptOut) {
+  const double failed = 0.04;
+  for (double f : {failed, 0.0}) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("eval_mode", 1);
+    agent->setParam("failed_spot_m", f);
+    agent->initialize(5, 8);
+    int near = 0, pairs = 0;
+    for (uint64_t seed = 1; seed <= 40; ++seed) {
+      const Observation o = observe5(seed);
+      agent->reset(seed);
+      const Action first = agent->act(o), second = agent->act(o);  // the same state: it failed
+      if (first.object == 0 || second.object == 0) continue;
+      ++pairs;
+      const ObjectXY a = spotOf(o, first.place[0], first.place[1]),
+                     b = spotOf(o, second.place[0], second.place[1]);
+      near += std::abs(a.x_m - b.x_m) < failed - 1e-9 && std::abs(a.y_m - b.y_m) < failed - 1e-9;
+    }
+    ASSERT_GT(pairs, 10);
+    if (f > 0)
+      EXPECT_EQ(near, 0);
+    else
+      EXPECT_EQ(near, pairs) << "without the rule the argmax's spot changed: the test is idle";
+  }
+  expectActRefuses("failed_spot_m", 1, "failed_spot_m must be in [0, 1) m");
 }
 
 // A cycle of successful steps (A, B, A): mode 2 sees a changed state each time and repeats its
