@@ -742,10 +742,11 @@ class HybridSac : public LearningAgent {
   }
 
   // The action with its spot snapped (snap_spot = 1) to the nearest one that keeps snap_gap_m to
-  // the objects other than the one moved and (snap_approach_m > 0) has a clear way in, or keeps
-  // the gap alone when no spot has both; unchanged for the target, when already clear, or when no
-  // spot keeps the gap (a full board).
-  // `acting`: act's call; the act-only rules (the target's way in, the spots tried) apply.
+  // the objects other than the one moved and (snap_approach_m > 0) has a clear way in; when no
+  // spot has all that, the act-only boxes are let go first, then the way-in strips (the gap alone);
+  // unchanged for the target, when already clear, or when no spot keeps the gap (a full board).
+  // `acting`: act's call; the act-only rules (act_snap_wall_m, the target's way in, the spots
+  // tried in this state and the spots of failed relocations) apply.
   Action snapped(const Observation& obs, Action a, bool acting) {
     snap_.reset();
     const double mode = *snap_spot_, gap = *snap_gap_m_, approach = *snap_approach_m_,
@@ -789,17 +790,17 @@ class HybridSac : public LearningAgent {
     const double tried_m = *tried_spot_m_;
     if (!(tried_m >= 0 && tried_m < 1))
       throw UserError("hybrid_sac: tried_spot_m must be in [0, 1) m");
-    if (acting && tried_ && tried_m > 0)
-      for (const ObjectXY& t : *tried_)
-        shadows.push_back({t.x_m - tried_m, t.x_m + tried_m, t.y_m - tried_m, t.y_m + tried_m});
+    const auto keepOutSquares = [&](const std::vector<ObjectXY>& spots, double half_m) {
+      for (const ObjectXY& t : spots)
+        shadows.push_back({t.x_m - half_m, t.x_m + half_m, t.y_m - half_m, t.y_m + half_m});
+    };
+    if (acting && tried_ && tried_m > 0) keepOutSquares(*tried_, tried_m);
     // The spots of the episode's failed relocations, in any state: a far-away move changes the
     // state but not what made the spot fail.
     const double failed_m = *failed_spot_m_;
     if (!(failed_m >= 0 && failed_m < 1))
       throw UserError("hybrid_sac: failed_spot_m must be in [0, 1) m");
-    if (acting && failed_m > 0)
-      for (const ObjectXY& t : failed_spots_)
-        shadows.push_back({t.x_m - failed_m, t.x_m + failed_m, t.y_m - failed_m, t.y_m + failed_m});
+    if (acting && failed_m > 0) keepOutSquares(failed_spots_, failed_m);
     // The target's way in (snap_target_way_m > 0): a relocated obstacle is not set down in front of
     // the target, within snap_target_way_m of its line along x, where it would block it again.
     const double way = *snap_target_way_m_;
