@@ -72,7 +72,10 @@
 // embedded so that they act on the target and the first obstacles of their view (the nearest the
 // target's way in) as they did, the others neither seen nor chosen. The shipped N = 15 model is the
 // N = 5 model embedded so; fine-tuning it at N = 15 lost its success (results/README.md).
-// actor_delay holds the actor while the critics of such a run learn.
+// actor_delay holds the actor while the critics of such a run learn. anchor_kl (0 by default)
+// adds beta KL(pi || pi_0) to the actor's loss, pi_0 the embedded actor, frozen (anchorKl in
+// agents/hybrid_sac_losses.h): a fine-tuning run starts from the source's behaviour and only
+// leaves it where the critics find it worth the divergence.
 //
 // The defaults live in agents/hybrid_sac.json, the same for every N as in the paper; `--param`
 // overrides any of them.
@@ -222,6 +225,9 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(target_entropy_c, "continuous target entropy (a scalar)");
     ORTAMP_HSAC_PARAM(log_std_min, "lower bound of the continuous log-std");
     ORTAMP_HSAC_PARAM(log_std_max, "upper bound of the continuous log-std");
+    ORTAMP_HSAC_PARAM(anchor_kl,
+                      "a run started with --init-from: weight of KL(pi || the embedded policy) in "
+                      "the actor's loss, per transition (0: none)");
     ORTAMP_HSAC_PARAM(eval_mode,
                       "act: 0 sample, 1 argmax, 2 argmax, sample after a failure, 3 argmax, "
                       "next best object in a state met before");
@@ -404,6 +410,7 @@ class HybridSac : public LearningAgent {
     if (num_objects < 1) throw UserError("hybrid_sac: N must be at least 1");
     torch::manual_seed(seed);  // the initial weights
     build(num_objects);
+    anchor_ = nullptr;
     replay_ = ReplayBuffer(positiveInt(*replay_capacity_, "replay_capacity"), 2 * num_objects,
                            kContinuous);
     train_rng_.seed(splitmix64(seed ^ 0x7261696eULL));
@@ -450,6 +457,7 @@ class HybridSac : public LearningAgent {
     Actor actor(2 * from_n, from_n, hidden, layers, *log_std_min_, *log_std_max_);
     learning::loadModule(*actor, a, "actor", path);
     embed(*actor, from_n, actor_.ptr().get(), "trunk.0.weight", "logits.", Unseen::kLast);
+    setAnchor(num_objects_);
     if (h.kind == "checkpoint") {
       for (const auto& [key, mine] : {std::pair{"q1", q1_}, {"q2", q2_}}) {
         learning::Mlp q(2 * from_n + kContinuous, hidden, layers, from_n);
@@ -484,6 +492,11 @@ class HybridSac : public LearningAgent {
     const int batch = positiveInt(*batch_size_, "batch_size");
     if (!(*actor_delay_ >= 0 && *actor_delay_ == std::floor(*actor_delay_)))
       throw UserError("hybrid_sac: actor_delay must be a whole number of updates, at least 0");
+    if (!(*anchor_kl_ >= 0 && std::isfinite(*anchor_kl_)))
+      throw UserError("hybrid_sac: anchor_kl must be a finite number, at least 0");
+    if (*anchor_kl_ > 0 && !anchor_)
+      throw UserError(
+          "hybrid_sac: anchor_kl > 0 needs a model to anchor to: start the run with --init-from");
     if (env_steps_ < static_cast<int64_t>(*learning_starts_) || replay_.size() < batch) {
       return current();
     }
@@ -540,6 +553,7 @@ class HybridSac : public LearningAgent {
     learning::saveModule(*q2_, a, "q2");
     learning::saveModule(*q1_target_, a, "q1_target");
     learning::saveModule(*q2_target_, a, "q2_target");
+    if (anchor_) learning::saveModule(*anchor_, a, "anchor");
     a.write("log_alpha_d", log_alpha_d_.detach().clone());
     a.write("log_alpha_c", log_alpha_c_.detach().clone());
     learning::writeOptimizer(a, "actor_opt", *actor_opt_);
@@ -566,6 +580,11 @@ class HybridSac : public LearningAgent {
     learning::loadModule(*q2_, a, "q2", path);
     learning::loadModule(*q1_target_, a, "q1_target", path);
     learning::loadModule(*q2_target_, a, "q2_target", path);
+    anchor_ = nullptr;
+    if (*anchor_kl_ > 0) {
+      setAnchor(h.num_objects);  // its shape; the weights are the file's
+      learning::loadModule(*anchor_, a, "anchor", path);
+    }
     learning::readOrFail(path, [&] {
       torch::NoGradGuard no_grad;
       Tensor t;
@@ -631,6 +650,17 @@ class HybridSac : public LearningAgent {
     }
   }
 
+  // anchor_kl > 0: a frozen copy of the actor as it starts (startFrom), the reference of the
+  // actor loss's KL term. It travels in the checkpoints, so a resumed run anchors as it did.
+  void setAnchor(int num_objects) {
+    anchor_ = nullptr;
+    if (*anchor_kl_ == 0) return;
+    anchor_ = Actor(2 * num_objects, num_objects, positiveInt(*hidden_units_, "hidden_units"),
+                    positiveInt(*hidden_layers_, "hidden_layers"), *log_std_min_, *log_std_max_);
+    learning::hardUpdate(*anchor_, *actor_);
+    for (auto& p : anchor_->parameters()) p.set_requires_grad(false);
+  }
+
   void requireNetworks(const char* what) const {
     if (num_objects_ == 0)
       throw UserError(std::string("hybrid_sac: nothing to ") + what +
@@ -663,7 +693,8 @@ class HybridSac : public LearningAgent {
            "snap_target_way_m", "tried_spot_m", "failed_spot_m"},
           learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
     } else {
-      learning::paramsFromJson(*this, text, path, {}, learning::MissingParams::kRefuse);
+      learning::paramsFromJson(*this, text, path, {}, learning::MissingParams::kRefuse,
+                               {{"anchor_kl", 0}});
     }
   }
 
@@ -975,8 +1006,21 @@ class HybridSac : public LearningAgent {
         now.mean, now.log_std, learning::standardNormal(b, kContinuous, train_rng_));
     const Tensor in_new = torch::cat({s, a_new.action}, 1);
     const Tensor q_new = torch::min(q1_->forward(in_new), q2_->forward(in_new));  // [B, N]
-    const Tensor actor_loss =
-        hybrid_sac::actorLoss(log_pi_d, q_new, a_new.log_prob, alpha_d, alpha_c);
+    Tensor actor_loss = hybrid_sac::actorLoss(log_pi_d, q_new, a_new.log_prob, alpha_d, alpha_c);
+    if (*anchor_kl_ > 0) {
+      // Fine-tuning from an embedded model: the policy stays near the one it started from.
+      Tensor log_pi0_d;
+      ActorImpl::Out start;
+      {
+        torch::NoGradGuard no_grad;
+        start = anchor_->forward(s);
+        log_pi0_d = torch::log_softmax(start.logits, -1);
+      }
+      actor_loss =
+          actor_loss + *anchor_kl_ * hybrid_sac::anchorKl(log_pi_d, log_pi0_d, now.mean,
+                                                          now.log_std, start.mean, start.log_std)
+                                         .mean();
+    }
     actor_opt_->zero_grad();
     actor_loss.backward();
     actor_opt_->step();
@@ -1020,13 +1064,14 @@ class HybridSac : public LearningAgent {
   double *hidden_units_, *hidden_layers_, *gamma_, *tau_, *lr_actor_, *lr_critic_, *lr_alpha_,
       *batch_size_, *replay_capacity_, *learning_starts_, *updates_per_step_, *actor_delay_,
       *alpha_d_init_, *alpha_c_init_, *autotune_alpha_d_, *autotune_alpha_c_,
-      *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *eval_mode_,
-      *reach_first_, *min_move_m_, *base_on_rail_, *snap_spot_, *snap_gap_m_, *snap_approach_m_,
-      *snap_wall_m_, *act_snap_wall_m_, *snap_target_way_m_, *tried_spot_m_, *failed_spot_m_,
-      *obstacle_order_;
+      *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *anchor_kl_,
+      *eval_mode_, *reach_first_, *min_move_m_, *base_on_rail_, *snap_spot_, *snap_gap_m_,
+      *snap_approach_m_, *snap_wall_m_, *act_snap_wall_m_, *snap_target_way_m_, *tried_spot_m_,
+      *failed_spot_m_, *obstacle_order_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};
+  Actor anchor_{nullptr};  // anchor_kl's reference (startFrom), frozen
   learning::Mlp q1_{nullptr}, q2_{nullptr}, q1_target_{nullptr}, q2_target_{nullptr};
   Tensor log_alpha_d_, log_alpha_c_;
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_d_opt_, alpha_c_opt_;

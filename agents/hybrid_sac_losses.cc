@@ -20,6 +20,16 @@ torch::Tensor actorLoss(const torch::Tensor& log_pi_d, const torch::Tensor& q_mi
   return ((pi_d * (alpha_d * log_pi_d - q_min)).sum(-1) + alpha_c * log_pi_c).mean();
 }
 
+torch::Tensor anchorKl(const torch::Tensor& log_pi_d, const torch::Tensor& log_pi0_d,
+                       const torch::Tensor& mean, const torch::Tensor& log_std,
+                       const torch::Tensor& mean0, const torch::Tensor& log_std0) {
+  const torch::Tensor discrete = (log_pi_d.exp() * (log_pi_d - log_pi0_d)).sum(-1);
+  const torch::Tensor var = (2.0 * log_std).exp(), var0 = (2.0 * log_std0).exp();
+  const torch::Tensor continuous =
+      (log_std0 - log_std + (var + (mean - mean0).pow(2)) / (2.0 * var0) - 0.5).sum(-1);
+  return discrete + continuous;
+}
+
 torch::Tensor temperatureLoss(const torch::Tensor& log_alpha, const torch::Tensor& entropy,
                               double target_entropy) {
   return (log_alpha * (entropy.detach() - target_entropy)).mean();

@@ -22,6 +22,16 @@ torch::Tensor softTarget(const torch::Tensor& reward, const torch::Tensor& done,
 torch::Tensor actorLoss(const torch::Tensor& log_pi_d, const torch::Tensor& q_min,
                         const torch::Tensor& log_pi_c, double alpha_d, double alpha_c);
 
+// The anchor of a fine-tuning run (anchor_kl): KL(pi || pi_0) per transition between the actor's
+// policy and a frozen reference's, its discrete part exact (sum_k pi_d(k) (log pi_d(k) -
+// log pi_0d(k))) plus the continuous part between the two diagonal Gaussians before the tanh
+// (the same squash on both leaves a KL unchanged): per dimension log(sigma_0 / sigma) +
+// (sigma^2 + (mu - mu_0)^2) / (2 sigma_0^2) - 1/2. log_pi_d, log_pi0_d: [B, N]; mean, log_std,
+// mean0, log_std0: [B, 4]. Returns [B]; 0 where the two policies are the same.
+torch::Tensor anchorKl(const torch::Tensor& log_pi_d, const torch::Tensor& log_pi0_d,
+                       const torch::Tensor& mean, const torch::Tensor& log_std,
+                       const torch::Tensor& mean0, const torch::Tensor& log_std0);
+
 // A temperature's loss, mean over B of log_alpha (H - H̄) with H detached: its gradient raises
 // alpha when the entropy H is below the target H̄ (a scalar, never a per-dimension vector that
 // would broadcast to dim^2 terms). log_alpha: [1]; entropy: [B]. Returns a scalar.

@@ -551,8 +551,10 @@ episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:
 The step counts are the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps), except
 N = 5 and N = 10, whose training success was still rising at the paper's counts in earlier builds
 (N = 5 at 61 % in the last tenth of its 40 K steps at commit 7894300; N = 10 at 49 % over the last
-100 episodes at 60 K and 58 % at 300 K at commit bfa0454), and N = 15, which is not trained at all:
-it is the N = 5 model embedded (below, "A curriculum over N"). The N = 5 model is the command of
+100 episodes at 60 K and 58 % at 300 K at commit bfa0454), and N = 15, which starts from the
+N = 5 checkpoint embedded and is fine-tuned at N = 15 for 300 K steps with its actor anchored to
+that start (below, "A curriculum over N"; run as 150 K steps, then `--steps 300000 --resume`,
+which continues bit for bit; its `train.log` holds both parts). The N = 5 model is the command of
 the table run afresh by this commit's code (beside the N = 10 run and, for its last 55 K steps, two
 fine-tuning probes: its wall time counts them). The N = 10 model is the run of the same command
 with `--param obstacle_order=1` and another `--out`, made before `agents/hybrid_sac.json` took
@@ -814,14 +816,14 @@ source's lowest bias, so the embedded actor acts on the target and the N_s − 1
 its way in exactly as the source did on a board of those objects alone (tested, in both orders)
 and chooses a farther obstacle last; the snap still keeps every spot clear of all N objects.
 Trained at N = 15 (way-in order, 92 K steps, above) the model scored 27 of the 200 episodes of
-the two validation sets; embedded, the smaller models do better there, and the shipped N = 15
-model is the N = 5 model embedded (`scripts/train_models.sh`), as it was in the numbering order
-(then 48 of 200); the "shipped" row at N = 15 is that model, at N = 10 the model trained at
-N = 10:
+the two validation sets; embedded, the smaller models do better there. The shipped N = 15 model
+is the N = 5 checkpoint embedded and then fine-tuned with `anchor_kl` (below); the "shipped" row
+at N = 15 is that model, the n05 row the N = 5 model embedded as it is, at N = 10 the model
+trained at N = 10:
 
 {curriculum_table('hybrid_sac')}
 
-Fine-tuning the embedded N = 5 model at N = 15 lost what it had. Probes (`build/ortamp train
+Fine-tuning the embedded N = 5 model at N = 15 without an anchor lost what it had. Probes (`build/ortamp train
 --agent hybrid_sac --objects 15 --steps 60000 --seed 1 --init-from
 results/models/hybrid_sac/n05/FILE --out DIR --param …`), each with a training success over the
 last 100 episodes of 20-24 % in its first 3-4 K steps (before its actor learned), and falling
@@ -845,6 +847,24 @@ default `lr_actor` 0 % training success at 60 K steps (α_d rose to 2.2); with
 `lr_actor=0.0001` 22-26 % per 10 K steps throughout, and 12 / 50 and 30 / 150 on the validation
 sets, against 12 / 50 and 49 / 150 for that model embedded as it is and 15 / 50 and 49 / 150 for
 the N = 5 model embedded.
+
+**The anchored fine-tuning, shipped** (`anchor_kl`, `agents/hybrid_sac.cc`). Each of those runs
+started from the embedded behaviour and left it within a few thousand steps: the fresh or
+embedded critics misvalue the unseen objects, and α_d rises toward a target entropy
+(0.5 · log 15 nats) far above the embedded policy's. With `anchor_kl` = β the actor's loss gains
+β · KL(π ‖ π_0), π_0 the embedded actor, frozen (discrete part exact, continuous part between the
+Gaussians before the tanh; `anchorKl`, tested against hand values), so the policy leaves the
+start only where the critics find it worth the divergence. From the N = 5 `checkpoint.pt`, the
+temperatures tuned, `--seed 1`; validation seed 7 + seed 8 at N = 15 with the bench's act rules,
+against 30 + 80 for the N = 5 model embedded as it is:
+
+| run | 150 K steps | 300 K steps | training success, last 100 episodes (sampled, no act rules) |
+|---|---|---|---|
+| β = 2 (shipped) | 30 + 83 | 32 + 84 | 16-31 % throughout; α_d rose to 4.0 |
+| β = 1, `target_entropy_d_ratio` = 0.3 | 30 + 82 | 29 + 81 | 13-33 %; α_d about 1.0 |
+
+The choice was made on the validation sets; training success, with the policy sampled and none
+of the act rules, stayed where the embedded start had it.
 
 
 ## DORE, the grid-map DQN planner — `results/models/dore/`

@@ -39,33 +39,40 @@ bool graspableByCorridor(const SceneConfig& scene, const std::vector<ObjectXY>& 
 
 bool graspableByCorridor(const CorridorConfig& corridor, double front_x_m, double y_half_m,
                          double radius_m, const std::vector<ObjectXY>& objects, int index) {
-  const ObjectXY& c = objects.at(index);
+  for (const std::vector<int>& in :
+       corridorStrips(corridor, front_x_m, y_half_m, radius_m, objects, index))
+    if (in.empty()) return true;
+  return false;
+}
+
+std::vector<std::vector<int>> corridorStrips(const CorridorConfig& corridor, double front_x_m,
+                                             double y_half_m, double radius_m,
+                                             const std::vector<ObjectXY>& objects, int index) {
+  const ObjectXY& c = objects.at(static_cast<size_t>(index));
   const double r = radius_m;
   const double w = corridor.half_width_m;
   const double finger_reach = corridor.tip_reach_m;
+  std::vector<std::vector<int>> strips;
   for (double yaw : corridor.yaws()) {
     const double dx = std::cos(yaw), dy = std::sin(yaw);
     // The strip runs from the object back (towards the robot) to the shelf front.
     const double back = (c.x_m - front_x_m) / dx;
     const double ex = c.x_m - back * dx, ey = c.y_m - back * dy;
     if (std::abs(ey) > y_half_m - w) continue;  // the strip runs into a side wall
-    bool blocked = false;
-    for (int j = 0; j < static_cast<int>(objects.size()) && !blocked; ++j) {
+    std::vector<int>& in = strips.emplace_back();
+    for (int j = 0; j < static_cast<int>(objects.size()); ++j) {
       if (j == index) continue;
-      const double ox = objects[j].x_m - c.x_m, oy = objects[j].y_m - c.y_m;
+      const ObjectXY& o = objects[static_cast<size_t>(j)];
+      const double ox = o.x_m - c.x_m, oy = o.y_m - c.y_m;
       const double along = ox * dx + oy * dy;  // > 0: behind the object, seen from the robot
-      if (along <= 0) {
-        blocked =
-            pointSegmentDistance(objects[j].x_m, objects[j].y_m, c.x_m, c.y_m, ex, ey) < w + r;
-      } else {
-        // Behind the object only the finger tips reach, by their half length past the centre.
-        const double lateral = std::abs(-ox * dy + oy * dx);
-        blocked = along < finger_reach + r && lateral < w + r;
-      }
+      // Behind the object only the finger tips reach, by their half length past the centre.
+      const bool blocks = along <= 0
+                              ? pointSegmentDistance(o.x_m, o.y_m, c.x_m, c.y_m, ex, ey) < w + r
+                              : along < finger_reach + r && std::abs(-ox * dy + oy * dx) < w + r;
+      if (blocks) in.push_back(j);
     }
-    if (!blocked) return true;
   }
-  return false;
+  return strips;
 }
 
 uint64_t instanceSeed(uint64_t set_seed, int num_objects, int index) {

@@ -71,6 +71,11 @@ bool graspableByCorridor(const SceneConfig& scene, const std::vector<ObjectXY>& 
 // objects' radius, metres.
 bool graspableByCorridor(const CorridorConfig& corridor, double front_x_m, double y_half_m,
                          double radius_m, const std::vector<ObjectXY>& objects, int index);
+// The strips themselves: for each approach yaw whose strip stays clear of the side walls, the
+// indices of the objects that stand in it (an empty list: a clear corridor). Same arguments.
+std::vector<std::vector<int>> corridorStrips(const CorridorConfig& corridor, double front_x_m,
+                                             double y_half_m, double radius_m,
+                                             const std::vector<ObjectXY>& objects, int index);
 
 // Draws N objects uniformly without overlap (gap >= clearance, also to the walls). Throws
 // UserError if N < 1 or the objects cannot be placed within max_attempts.

@@ -25,14 +25,6 @@ uint64_t boardKey(const std::vector<ObjectXY>& objects) {
   return h;
 }
 
-double segmentDistance(const ObjectXY& p, double ax, double ay, double bx, double by) {
-  const double vx = bx - ax, vy = by - ay;
-  const double len2 = vx * vx + vy * vy;
-  const double t =
-      len2 > 0 ? std::clamp(((p.x_m - ax) * vx + (p.y_m - ay) * vy) / len2, 0.0, 1.0) : 0.0;
-  return std::hypot(p.x_m - (ax + t * vx), p.y_m - (ay + t * vy));
-}
-
 }  // namespace
 
 const char* searchStatusName(SearchStatus s) {
@@ -134,28 +126,8 @@ bool RelocationSearch::inTheWay(const std::vector<ObjectXY>& objects, int id,
 
 std::vector<std::vector<int>> RelocationSearch::strips(const std::vector<ObjectXY>& objects,
                                                        int id) const {
-  // The strips of graspableByCorridor (sim/instance.h), with the objects in each listed.
-  const ObjectXY& c = objects[id];
-  const double r = scene_.object.radius_m, w = scene_.corridor.half_width_m;
-  std::vector<std::vector<int>> out;
-  for (double yaw : yaws_) {
-    const double dx = std::cos(yaw), dy = std::sin(yaw);
-    const double back = (c.x_m - scene_.shelf.front_x_m) / dx;
-    const double ex = c.x_m - back * dx, ey = c.y_m - back * dy;
-    if (std::abs(ey) > scene_.workspaceYMax() - w) continue;  // the strip runs into a side wall
-    std::vector<int> in;
-    for (int j = 0; j < static_cast<int>(objects.size()); ++j) {
-      if (j == id) continue;
-      const double ox = objects[j].x_m - c.x_m, oy = objects[j].y_m - c.y_m;
-      const double along = ox * dx + oy * dy;
-      if (along <= 0
-              ? segmentDistance(objects[j], c.x_m, c.y_m, ex, ey) < w + r
-              : along < scene_.corridor.tip_reach_m + r && std::abs(-ox * dy + oy * dx) < w + r)
-        in.push_back(j);
-    }
-    out.push_back(in);
-  }
-  return out;
+  return corridorStrips(scene_.corridor, scene_.shelf.front_x_m, scene_.workspaceYMax(),
+                        scene_.object.radius_m, objects, id);
 }
 
 int RelocationSearch::corridorBlockers(const std::vector<ObjectXY>& objects, int id,

@@ -193,6 +193,33 @@ TEST(Instance, CorridorTestAgainstHandPlacedCases) {
   EXPECT_TRUE(graspableByCorridor(scene, {{front + 0.3, 0.0}, {front + 0.2, 0.0}}, 1));
 }
 
+// The strips behind the corridor test, one per approach yaw that stays clear of the side walls.
+TEST(Instance, CorridorStripsListTheObjectsInEachApproachStrip) {
+  const SceneConfig scene = defaultScene();
+  const double front = scene.shelf.front_x_m, y_half = scene.workspaceYMax();
+  const auto strips = [&](const std::vector<ObjectXY>& objects, int index) {
+    return corridorStrips(scene.corridor, front, y_half, scene.object.radius_m, objects, index);
+  };
+  ASSERT_EQ(scene.corridor.yaws().size(), 5u);  // -30, -15, 0, 15, 30 degrees
+  // The obstacle beside the way in stands only in the -30 degree strip: that strip's line passes
+  // (0.15 - 0.3 tan 30 / 2) cos 30 = 0.055 m from it, within half-width + radius (0.095 m); the
+  // -15 degree line passes 0.106 m away.
+  const std::vector<std::vector<int>> side = strips({{front + 0.3, 0.0}, {front + 0.15, 0.15}}, 0);
+  ASSERT_EQ(side.size(), 5u);
+  EXPECT_EQ(side[0], std::vector<int>{1});
+  for (size_t k = 1; k < side.size(); ++k) EXPECT_TRUE(side[k].empty()) << k;
+  // Right in front: in every strip.
+  for (const auto& in : strips({{front + 0.3, 0.0}, {front + 0.2, 0.0}}, 0))
+    EXPECT_EQ(in, std::vector<int>{1});
+  // Near the left wall (y = 0.3 m) the -30 and -15 degree strips run into it (they reach the
+  // front at y = 0.47 and 0.38 m, past 0.4 - 0.06): three strips are left, all clear.
+  const std::vector<std::vector<int>> walled = strips({{front + 0.3, 0.3}}, 0);
+  ASSERT_EQ(walled.size(), 3u);
+  for (const auto& in : walled) EXPECT_TRUE(in.empty());
+  // The corridor test is "some strip is empty".
+  EXPECT_TRUE(graspableByCorridor(scene, {{front + 0.3, 0.0}, {front + 0.15, 0.15}}, 0));
+}
+
 TEST(Instance, CertificateRoundTripsThroughJson) {
   const SceneConfig scene = defaultScene();
   Instance inst;

@@ -960,6 +960,51 @@ TEST_F(HybridSacFiles, ActorDelayHoldsTheActorWhileTheCriticsLearn) {
   }
 }
 
+// anchor_kl: a run started from a smaller N's checkpoint keeps its actor near the embedded one.
+// The reference travels in the checkpoint (a resumed run updates exactly as the unbroken one),
+// the term changes what is learned, and without --init-from or below 0 it is refused.
+TEST_F(HybridSacFiles, AnAnchoredRunResumesExactlyAndNeedsAModelToAnchorTo) {
+  auto source = makeLearned("hybrid_sac");
+  source->initialize(3, 7);
+  source->saveCheckpoint(dir_ + "/a03.pt", "{}");
+  const Observation o = observe5(2);
+  const auto started = [&](double anchor) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("learning_starts", 0);
+    agent->setParam("batch_size", 8);
+    agent->setParam("anchor_kl", anchor);
+    agent->initialize(5, 1);
+    agent->startFrom(dir_ + "/a03.pt");
+    for (int i = 0; i < 40; ++i) agent->remember(o, agent->explore(o), -1.0, o, false);
+    for (int u = 0; u < 5; ++u) EXPECT_TRUE(agent->learn().updated);
+    return agent;
+  };
+  auto unbroken = started(2.0);
+  unbroken->saveCheckpoint(dir_ + "/anchored.pt", "{}");
+  auto resumed = makeLearned("hybrid_sac");
+  resumed->loadCheckpoint(dir_ + "/anchored.pt");
+  for (int u = 0; u < 5; ++u) {
+    const LearnStats a = unbroken->learn(), b = resumed->learn();
+    EXPECT_DOUBLE_EQ(a.actor_loss, b.actor_loss) << u;
+    EXPECT_DOUBLE_EQ(a.critic_loss, b.critic_loss) << u;
+  }
+  unbroken->save(dir_ + "/unbroken.pt");
+  resumed->save(dir_ + "/resumed.pt");
+  EXPECT_EQ(readAll(dir_ + "/unbroken.pt"), readAll(dir_ + "/resumed.pt"));
+  // Off, the same run learns another actor.
+  auto free_run = started(0.0);
+  for (int u = 0; u < 5; ++u) free_run->learn();
+  free_run->save(dir_ + "/free.pt");
+  EXPECT_NE(readAll(dir_ + "/free.pt"), readAll(dir_ + "/unbroken.pt"));
+  // Nothing to anchor to, or a negative weight.
+  auto fresh = makeLearned("hybrid_sac");
+  fresh->setParam("anchor_kl", 1.0);
+  fresh->initialize(5, 1);
+  expectUserError([&] { fresh->learn(); }, "anchor_kl > 0 needs a model to anchor to");
+  fresh->setParam("anchor_kl", -1.0);
+  expectUserError([&] { fresh->learn(); }, "anchor_kl must be a finite number, at least 0");
+}
+
 // The same through each agent's loadCheckpoint: a checkpoint file whose stored parameters lack
 // one of the agent's (as one written before that parameter existed) is refused naming it, and
 // no model is left to act with.
@@ -982,6 +1027,15 @@ TEST_F(HybridSacFiles, ACheckpointWrittenBeforeAParameterExistedIsRefused) {
                     "it has no parameter '" + lacking + "': written by an older version");
     EXPECT_EQ(fresh->numObjects(), 0) << name;
   }
+  // A parameter whose absence has a known meaning is no reason to refuse: a checkpoint written
+  // before anchor_kl existed resumes unanchored.
+  auto before = makeLearned("hybrid_sac");
+  before->setParam("anchor_kl", 3.0);
+  nlohmann::json params = nlohmann::json::parse(learning::paramsToJson(*before));
+  params.erase("anchor_kl");
+  learning::paramsFromJson(*before, params.dump(), "old.pt", {}, learning::MissingParams::kRefuse,
+                           {{"anchor_kl", 0}});
+  EXPECT_EQ(before->param("anchor_kl"), 0.0);
 }
 
 // ---- the training loop ----
@@ -1218,6 +1272,42 @@ TEST(HybridSacLosses, TheActorCountsQOnceAndTheContinuousLogProbOnceUnweighted) 
     EXPECT_NEAR(log_pi_d.grad()[0][k].item<double>(),
                 p * (h.alpha_d * std::log(p) + h.alpha_d - qk), 1e-12);
   }
+}
+
+// anchor_kl's term: KL(pi || pi_0), the discrete part exact, the continuous one between the
+// Gaussians before the tanh.
+TEST(HybridSacLosses, TheAnchorIsTheKlToTheReferencePolicy) {
+  const auto f64 = torch::TensorOptions().dtype(torch::kFloat64);
+  // pi_d = (0.25, 0.75) against (0.5, 0.5): 0.25 log 0.5 + 0.75 log 1.5.
+  torch::Tensor log_pi_d = torch::tensor({{std::log(0.25), std::log(0.75)}}, f64);
+  const torch::Tensor log_pi0_d = torch::tensor({{std::log(0.5), std::log(0.5)}}, f64);
+  // One dimension differs: mu = 1, sigma = 1 against mu_0 = 0, sigma_0 = 2:
+  // log 2 + (1 + 1) / 8 - 1/2.
+  torch::Tensor mean = torch::tensor({{1.0, 0.3, -0.2, 0.0}}, f64).requires_grad_(true);
+  torch::Tensor log_std = torch::tensor({{0.0, -1.0, -2.0, 0.5}}, f64).requires_grad_(true);
+  const torch::Tensor mean0 = torch::tensor({{0.0, 0.3, -0.2, 0.0}}, f64);
+  const torch::Tensor log_std0 = torch::tensor({{std::log(2.0), -1.0, -2.0, 0.5}}, f64);
+  log_pi_d.requires_grad_(true);
+  const torch::Tensor kl =
+      hybrid_sac::anchorKl(log_pi_d, log_pi0_d, mean, log_std, mean0, log_std0);
+  ASSERT_EQ(kl.sizes(), torch::IntArrayRef({1}));
+  const double discrete = 0.25 * std::log(0.5) + 0.75 * std::log(1.5);
+  const double continuous = std::log(2.0) + 2.0 / 8.0 - 0.5;
+  EXPECT_NEAR(kl.item<double>(), discrete + continuous, 1e-12);
+  EXPECT_NEAR(discrete + continuous, 0.573959, 1e-6);
+  kl.sum().backward();
+  // Descent moves the mean toward mu_0 (dKL/dmu = (mu - mu_0) / sigma_0^2 = 1/4) and the std
+  // toward sigma_0 (dKL/dlog sigma = sigma^2 / sigma_0^2 - 1 = -3/4); equal dimensions pull not.
+  EXPECT_NEAR(mean.grad()[0][0].item<double>(), 0.25, 1e-12);
+  EXPECT_NEAR(log_std.grad()[0][0].item<double>(), -0.75, 1e-12);
+  for (int i = 1; i < 4; ++i) {
+    EXPECT_NEAR(mean.grad()[0][i].item<double>(), 0.0, 1e-12) << i;
+    EXPECT_NEAR(log_std.grad()[0][i].item<double>(), 0.0, 1e-12) << i;
+  }
+  // The same policy: no divergence.
+  EXPECT_NEAR(
+      hybrid_sac::anchorKl(log_pi0_d, log_pi0_d, mean0, log_std0, mean0, log_std0).item<double>(),
+      0.0, 1e-12);
 }
 
 TEST(HybridSacLosses, TemperatureLossIsScalarAndRaisesAlphaBelowItsTarget) {

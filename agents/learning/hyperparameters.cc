@@ -55,12 +55,11 @@ void paramsFromJson(Agent& agent, const std::string& text, const std::string& pa
     if (keep.count(key)) continue;
     agent.setParam(key, v.get<double>());
   }
-  if (missing == MissingParams::kKeepCurrent)
-    for (const auto& [key, value] : absent_means)
-      if (!j.contains(key) && agent.hasParam(key)) agent.setParam(key, value);
+  for (const auto& [key, value] : absent_means)
+    if (!j.contains(key) && agent.hasParam(key)) agent.setParam(key, value);
   if (missing == MissingParams::kRefuse)
     for (const AgentParam& p : agent.params())
-      if (!j.contains(p.name))
+      if (!j.contains(p.name) && !absent_means.count(p.name))
         fail("it has no parameter '" + p.name +
              "': written by an older version; resume it with that version or start afresh");
 }

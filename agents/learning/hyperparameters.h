@@ -32,9 +32,9 @@ enum class MissingParams {
   kRefuse,       // a checkpoint: UserError, since resuming under a new rule is not the same run
 };
 // Sets the parameters stored in a file (UserError naming `path` for text that is not a JSON
-// object of known numbers), except those named in `keep`. With kKeepCurrent, a parameter named
-// in `absent_means` that the file lacks takes that value instead of keeping the current one: a
-// setting the file's networks were learned under, whose meaning before it existed is known.
+// object of known numbers), except those named in `keep`. A parameter named in `absent_means`
+// that the file lacks takes that value (with kKeepCurrent instead of keeping the current one,
+// with kRefuse instead of refusing the file): a setting whose meaning before it existed is known.
 void paramsFromJson(Agent& agent, const std::string& text, const std::string& path,
                     const std::set<std::string>& keep = {},
                     MissingParams missing = MissingParams::kKeepCurrent,

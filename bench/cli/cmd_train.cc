@@ -35,8 +35,9 @@ Runner addTrainCommand(CLI::App& app) {
       ->required();
   app.add_flag("--resume", o->train.resume, "continue the run in --out from its last checkpoint");
   app.add_option("--init-from", o->train.init_from,
-                 "start from the networks of this model of the same agent, possibly for another "
-                 "N (a curriculum; dore only); read when a run starts (--resume may leave it out)");
+                 "start from the networks of this model or checkpoint of the same agent, "
+                 "possibly for a smaller N (a curriculum); read when a run starts (--resume may "
+                 "leave it out)");
   app.add_option("--param", o->params,
                  "agent setting NAME=VALUE, repeatable (ortamp agents --params)");
   app.add_option("--checkpoint-seconds", o->train.checkpoint_seconds,
