@@ -208,6 +208,22 @@ class HybridSacFiles : public ::testing::Test {
           std::min(spot.y_m - o.workspace_y_min_m, o.workspace_y_max_m - spot.y_m) < wall_m - 1e-9;
     return near;
   }
+  // Two acts in the same state, over 40 boards: of the pairs where both relocate, how many send
+  // the second object into the +-half_m square round the first's spot ({near, pairs}).
+  std::pair<int, int> secondSpotsNearTheFirst(LearningAgent& agent, double half_m) {
+    int near = 0, pairs = 0;
+    for (uint64_t seed = 1; seed <= 40; ++seed) {
+      const Observation o = observe5(seed);
+      agent.reset(seed);
+      const Action first = agent.act(o), second = agent.act(o);
+      if (first.object == 0 || second.object == 0) continue;
+      ++pairs;
+      const ObjectXY a = spotOf(o, first.place[0], first.place[1]),
+                     b = spotOf(o, second.place[0], second.place[1]);
+      near += std::abs(a.x_m - b.x_m) < half_m - 1e-9 && std::abs(a.y_m - b.y_m) < half_m - 1e-9;
+    }
+    return {near, pairs};
+  }
   // A setting out of its range: act refuses it with one line that names it.
   void expectActRefuses(const std::string& name, double value, const std::string& message) {
     auto agent = makeLearned("hybrid_sac");
@@ -602,17 +618,7 @@ TEST_F(HybridSacFiles, AStateMetAgainGetsASpotAwayFromTheOnesTriedThere) {
     agent->setParam("tried_spot_m", t);
     agent->setParam("failed_spot_m", 0);  // the rule for any state, which would hide this one
     agent->initialize(5, 8);
-    int near = 0, pairs = 0;
-    for (uint64_t seed = 1; seed <= 40; ++seed) {
-      const Observation o = observe5(seed);
-      agent->reset(seed);
-      const Action first = agent->act(o), second = agent->act(o);
-      if (first.object == 0 || second.object == 0) continue;
-      ++pairs;
-      const ObjectXY a = spotOf(o, first.place[0], first.place[1]),
-                     b = spotOf(o, second.place[0], second.place[1]);
-      near += std::abs(a.x_m - b.x_m) < tried - 1e-9 && std::abs(a.y_m - b.y_m) < tried - 1e-9;
-    }
+    const auto [near, pairs] = secondSpotsNearTheFirst(*agent, tried);
     ASSERT_GT(pairs, 10);
     if (t > 0)
       EXPECT_EQ(near, 0);
@@ -632,17 +638,8 @@ TEST_F(HybridSacFiles, TheSpotOfAFailedRelocationIsKeptOut) {
     agent->setParam("eval_mode", 1);
     agent->setParam("failed_spot_m", f);
     agent->initialize(5, 8);
-    int near = 0, pairs = 0;
-    for (uint64_t seed = 1; seed <= 40; ++seed) {
-      const Observation o = observe5(seed);
-      agent->reset(seed);
-      const Action first = agent->act(o), second = agent->act(o);  // the same state: it failed
-      if (first.object == 0 || second.object == 0) continue;
-      ++pairs;
-      const ObjectXY a = spotOf(o, first.place[0], first.place[1]),
-                     b = spotOf(o, second.place[0], second.place[1]);
-      near += std::abs(a.x_m - b.x_m) < failed - 1e-9 && std::abs(a.y_m - b.y_m) < failed - 1e-9;
-    }
+    // The same state twice: to the agent, its first action failed.
+    const auto [near, pairs] = secondSpotsNearTheFirst(*agent, failed);
     ASSERT_GT(pairs, 10);
     if (f > 0)
       EXPECT_EQ(near, 0);
@@ -1027,8 +1024,9 @@ TEST_F(HybridSacFiles, ACheckpointWrittenBeforeAParameterExistedIsRefused) {
                     "it has no parameter '" + lacking + "': written by an older version");
     EXPECT_EQ(fresh->numObjects(), 0) << name;
   }
-  // A parameter whose absence has a known meaning is no reason to refuse: a checkpoint written
-  // before anchor_kl existed resumes unanchored.
+  // A parameter whose absence has a known meaning is no reason to refuse: stored parameters
+  // without anchor_kl, read as a checkpoint's are (kRefuse) with hybrid_sac's known absence, give
+  // anchor_kl 0 (unanchored) whatever the current value.
   auto before = makeLearned("hybrid_sac");
   before->setParam("anchor_kl", 3.0);
   nlohmann::json params = nlohmann::json::parse(learning::paramsToJson(*before));
