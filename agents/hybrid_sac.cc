@@ -77,6 +77,13 @@
 // agents/hybrid_sac_losses.h): a fine-tuning run starts from the source's behaviour and only
 // leaves it where the critics find it worth the divergence.
 //
+// explore_act_rules (0 by default): the share of training episodes explored by act itself (the
+// argmax and every act-only rule) instead of by sampling the policy. SAC learns off-policy, so
+// those transitions are as good as sampled ones, and they are the states the bench's episodes
+// meet: sampling, the N = 15 policy's training success stayed near a quarter of episodes, while
+// act's rules made the same policy succeed in over half. Tried at N = 15, it raised training
+// success but not validation success (results/README.md), so it stays off.
+//
 // The defaults live in agents/hybrid_sac.json, the same for every N as in the paper; `--param`
 // overrides any of them.
 #include <nlohmann/json.hpp>
@@ -228,6 +235,9 @@ class HybridSac : public LearningAgent {
     ORTAMP_HSAC_PARAM(anchor_kl,
                       "a run started with --init-from: weight of KL(pi || the embedded policy) in "
                       "the actor's loss, per transition (0: none)");
+    ORTAMP_HSAC_PARAM(explore_act_rules,
+                      "training: the share of episodes explored by act's rules (eval_mode and "
+                      "every act-only rule) instead of by sampling the policy (0: none)");
     ORTAMP_HSAC_PARAM(eval_mode,
                       "act: 0 sample, 1 argmax, 2 argmax, sample after a failure, 3 argmax, "
                       "next best object in a state met before");
@@ -273,6 +283,12 @@ class HybridSac : public LearningAgent {
 
   void reset(uint64_t seed) override {
     act_rng_.seed(splitmix64(seed));
+    // explore_act_rules: drawn from the episode's seed, so the training stream is unchanged.
+    std::mt19937_64 episode_rng(splitmix64(seed ^ 0x61637472756c6573ULL));
+    const double share = *explore_act_rules_;
+    if (!(share >= 0 && share <= 1))
+      throw UserError("hybrid_sac: explore_act_rules must be in [0, 1]");
+    explore_by_act_ = share > 0 && unitInterval(episode_rng) < share;
     last_state_.clear();
     chosen_in_.clear();
     tried_in_.clear();
@@ -400,6 +416,9 @@ class HybridSac : public LearningAgent {
       a.place = {unitSymmetric(train_rng_), unitSymmetric(train_rng_)};
       return snapped(obs, a, false);
     }
+    // The policy as act deploys it (explore_act_rules): its transitions are as off-policy as the
+    // sampled ones, and they are the states the bench's episodes meet.
+    if (explore_by_act_) return act(obs);
     const std::vector<float>& state = viewOf(obs, &view_, &view_state_);
     return snapped(obs, toObservationIndex(policyAction(state, true, train_rng_)), false);
   }
@@ -694,7 +713,7 @@ class HybridSac : public LearningAgent {
           learning::MissingParams::kKeepCurrent, {{"obstacle_order", 0}});
     } else {
       learning::paramsFromJson(*this, text, path, {}, learning::MissingParams::kRefuse,
-                               {{"anchor_kl", 0}});
+                               {{"anchor_kl", 0}, {"explore_act_rules", 0}});
     }
   }
 
@@ -1067,7 +1086,7 @@ class HybridSac : public LearningAgent {
       *target_entropy_d_ratio_, *target_entropy_c_, *log_std_min_, *log_std_max_, *anchor_kl_,
       *eval_mode_, *reach_first_, *min_move_m_, *base_on_rail_, *snap_spot_, *snap_gap_m_,
       *snap_approach_m_, *snap_wall_m_, *act_snap_wall_m_, *snap_target_way_m_, *tried_spot_m_,
-      *failed_spot_m_, *obstacle_order_;
+      *failed_spot_m_, *obstacle_order_, *explore_act_rules_;
 
   int num_objects_ = 0;
   Actor actor_{nullptr};
@@ -1080,6 +1099,7 @@ class HybridSac : public LearningAgent {
   std::mt19937_64 train_rng_, act_rng_;
   int64_t env_steps_ = 0, updates_ = 0;
   LearnStats last_;
+  bool explore_by_act_ = false;  // explore_act_rules: this episode explores by act's rules
   std::vector<float> last_state_;
   std::map<std::vector<float>, std::vector<int>> chosen_in_;      // eval_mode 3: objects by state
   std::map<std::vector<float>, std::vector<ObjectXY>> tried_in_;  // eval_mode 3: spots by state

@@ -866,6 +866,21 @@ against 30 + 80 for the N = 5 model embedded as it is:
 The choice was made on the validation sets; training success, with the policy sampled and none
 of the act rules, stayed where the embedded start had it.
 
+**Exploring by act's rules, tried** (`explore_act_rules`, default 0). The bench acts by the argmax
+and the act-only rules, which lift the sampled policy's success of about a quarter of the
+episodes to over half, so the critics learned about states the bench's episodes rarely meet.
+With `explore_act_rules` = p a share p of the training episodes (drawn from each episode's seed)
+is explored by act itself; SAC learns off-policy, so those transitions count as any other. The
+same command as the shipped model's with `--steps 150000 --param explore_act_rules=P`, validation
+seed 7 + seed 8 at N = 15, against 30 + 83 for the shipped run at 150 K steps and 32 + 84 at 300 K:
+
+| p | validation | relocations per successful episode | training success, last 100 episodes |
+|---|---|---|---|
+| 0.5 | 33 + 78 | 3.05 | 24-50 % per 100 episodes from 70 K steps; α_d up to 5.0 |
+| 1 | 30 + 83 | 3.12 | 45-69 % per 100 episodes from 70 K steps; α_d up to 4.6 |
+
+Training success rose (those episodes act as the bench does), validation did not: not shipped.
+
 
 ## DORE, the grid-map DQN planner — `results/models/dore/`
 

@@ -610,6 +610,40 @@ TEST_F(HybridSacFiles, ExploreSnapsWithoutTheActOnlyRules) {
 // tried_spot_m: in a state met again (eval_mode 3, after a failure), the next object's snapped
 // spot keeps out of the square around the spot sent there before; with 0 it is often the same
 // spot (the continuous head does not depend on the object).
+// explore_act_rules: in its share of the episodes, drawn from each episode's seed, explore acts
+// as act does (the same networks, so the same action); in the others it samples the policy.
+TEST_F(HybridSacFiles, ExploreActsByActsRulesInItsShareOfEpisodes) {
+  const auto agentWith = [&](double share) {
+    auto agent = makeLearned("hybrid_sac");
+    agent->setParam("learning_starts", 0);
+    agent->setParam("explore_act_rules", share);
+    agent->initialize(5, 8);
+    return agent;
+  };
+  auto acting = agentWith(0);
+  const auto sameAsAct = [&](LearningAgent& exploring, int seeds) {
+    int same = 0;
+    for (uint64_t seed = 1; seed <= static_cast<uint64_t>(seeds); ++seed) {
+      const Observation o = observe5(seed);
+      exploring.reset(seed);
+      acting->reset(seed);
+      const Action e = exploring.explore(o), a = acting->act(o);
+      same += e.object == a.object && e.base == a.base && e.place == a.place;
+    }
+    return same;
+  };
+  auto always = agentWith(1), never = agentWith(0), half = agentWith(0.5);
+  EXPECT_EQ(sameAsAct(*always, 40), 40);
+  EXPECT_EQ(sameAsAct(*never, 40), 0) << "a sampled continuous action equalled the mean";
+  const int halves = sameAsAct(*half, 200);
+  EXPECT_GT(halves, 70);
+  EXPECT_LT(halves, 130);
+  EXPECT_EQ(sameAsAct(*half, 200), halves) << "the share's draw is not the episode seed's";
+  auto bad = agentWith(0);
+  bad->setParam("explore_act_rules", 1.5);
+  expectUserError([&] { bad->reset(1); }, "explore_act_rules must be in [0, 1]");
+}
+
 TEST_F(HybridSacFiles, AStateMetAgainGetsASpotAwayFromTheOnesTriedThere) {
   const double tried = 0.02;
   for (double t : {tried, 0.0}) {
@@ -1052,6 +1086,26 @@ class Training : public ::testing::Test {
     t.params = {{"hidden_units", 16}, {"batch_size", 8}, {"learning_starts", 40}};
     return t;
   }
+  // A run with `changed` stopped halfway and resumed continues as the unbroken run did, and the
+  // setting is not idle (a run with the defaults differs).
+  void expectResumesExactlyAndChangesTraining(const std::map<std::string, double>& changed) {
+    const auto with = [&](const std::string& out, int64_t steps) {
+      TrainOptions t = small(out, steps);
+      for (const auto& [name, value] : changed) t.params[name] = value;
+      return t;
+    };
+    runTraining(with(dir_ + "/full", 160));
+    runTraining(with(dir_ + "/half", 80));
+    TrainOptions more = with(dir_ + "/half", 160);
+    more.resume = true;
+    runTraining(more);
+    EXPECT_EQ(readAll(dir_ + "/half/train_log.csv"), readAll(dir_ + "/full/train_log.csv"));
+    EXPECT_TRUE(readAll(dir_ + "/half/model.pt") == readAll(dir_ + "/full/model.pt"))
+        << "the resumed run's model differs from the uninterrupted run's";
+    runTraining(small(dir_ + "/default", 160));
+    EXPECT_NE(readAll(dir_ + "/default/train_log.csv"), readAll(dir_ + "/full/train_log.csv"))
+        << "the setting changed nothing in training";
+  }
   std::string dir_ = testing_support::tempDir("training");
 };
 
@@ -1134,22 +1188,14 @@ TEST_F(Training, TwoRunsWithTheSameSeedGiveIdenticalLogsAndAResumedRunContinuesE
 // bit, and the setting is not idle (the two runs differ).
 TEST_F(Training, TheOtherSnapSettingAlsoResumesExactly) {
   auto defaults = makeLearned("hybrid_sac");
-  const auto flipped = [&](const std::string& out, int64_t steps) {
-    TrainOptions t = small(out, steps);
-    t.params["snap_spot"] = 1 - defaults->param("snap_spot");
-    return t;
-  };
-  runTraining(flipped(dir_ + "/full", 160));
-  runTraining(flipped(dir_ + "/half", 80));
-  TrainOptions more = flipped(dir_ + "/half", 160);
-  more.resume = true;
-  runTraining(more);
-  EXPECT_EQ(readAll(dir_ + "/half/train_log.csv"), readAll(dir_ + "/full/train_log.csv"));
-  EXPECT_TRUE(readAll(dir_ + "/half/model.pt") == readAll(dir_ + "/full/model.pt"))
-      << "the resumed run's model differs from the uninterrupted run's";
-  runTraining(small(dir_ + "/default", 160));
-  EXPECT_NE(readAll(dir_ + "/default/train_log.csv"), readAll(dir_ + "/full/train_log.csv"))
-      << "snap_spot changed nothing in training";
+  expectResumesExactlyAndChangesTraining({{"snap_spot", 1 - defaults->param("snap_spot")}});
+}
+
+// Episodes explored by act's rules: act's memory of the episode is cleared at each episode's
+// start and its random stream drawn from the episode's seed, so a resumed run still continues bit
+// for bit.
+TEST_F(Training, ExploringByActsRulesAlsoResumesExactly) {
+  expectResumesExactlyAndChangesTraining({{"explore_act_rules", 0.5}});
 }
 
 TEST_F(Training, BadInputIsRefusedAndNothingIsOverwritten) {

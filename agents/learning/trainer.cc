@@ -223,7 +223,9 @@ TrainSummary runTraining(const TrainOptions& opt) {
                                 trainingInstanceSeed(opt.seed, opt.num_objects, st.draws++));
         if (!opt.screen || !targetGraspableAtStart(env, inst, screen_options)) break;
       }
-      Observation obs = env.reset(inst, splitmix64(inst.seed ^ 0x657069736f6465ULL));
+      const uint64_t episode_seed = splitmix64(inst.seed ^ 0x657069736f6465ULL);
+      Observation obs = env.reset(inst, episode_seed);
+      agent->reset(episode_seed);  // the Agent contract: at the start of every episode
       double reward = 0;
       int length = 0;
       bool success = false;
