@@ -285,10 +285,8 @@ class HybridSac : public LearningAgent {
     act_rng_.seed(splitmix64(seed));
     // explore_act_rules: drawn from the episode's seed, so the training stream is unchanged.
     std::mt19937_64 episode_rng(splitmix64(seed ^ 0x61637472756c6573ULL));
-    const double share = *explore_act_rules_;
-    if (!(share >= 0 && share <= 1))
-      throw UserError("hybrid_sac: explore_act_rules must be in [0, 1]");
-    explore_by_act_ = share > 0 && unitInterval(episode_rng) < share;
+    requireTrainingRanges();
+    explore_by_act_ = *explore_act_rules_ > 0 && unitInterval(episode_rng) < *explore_act_rules_;
     last_state_.clear();
     chosen_in_.clear();
     tried_in_.clear();
@@ -427,6 +425,7 @@ class HybridSac : public LearningAgent {
 
   void initialize(int num_objects, uint64_t seed) override {
     if (num_objects < 1) throw UserError("hybrid_sac: N must be at least 1");
+    requireTrainingRanges();   // here too, so `ortamp train` refuses before it writes anything
     torch::manual_seed(seed);  // the initial weights
     build(num_objects);
     anchor_ = nullptr;
@@ -511,8 +510,7 @@ class HybridSac : public LearningAgent {
     const int batch = positiveInt(*batch_size_, "batch_size");
     if (!(*actor_delay_ >= 0 && *actor_delay_ == std::floor(*actor_delay_)))
       throw UserError("hybrid_sac: actor_delay must be a whole number of updates, at least 0");
-    if (!(*anchor_kl_ >= 0 && std::isfinite(*anchor_kl_)))
-      throw UserError("hybrid_sac: anchor_kl must be a finite number, at least 0");
+    requireTrainingRanges();
     if (*anchor_kl_ > 0 && !anchor_)
       throw UserError(
           "hybrid_sac: anchor_kl > 0 needs a model to anchor to: start the run with --init-from");
@@ -622,6 +620,13 @@ class HybridSac : public LearningAgent {
   }
 
  private:
+  void requireTrainingRanges() const {
+    if (!(*anchor_kl_ >= 0 && std::isfinite(*anchor_kl_)))
+      throw UserError("hybrid_sac: anchor_kl must be a finite number, at least 0");
+    if (!(*explore_act_rules_ >= 0 && *explore_act_rules_ <= 1))
+      throw UserError("hybrid_sac: explore_act_rules must be in [0, 1]");
+  }
+
   static int positiveInt(double v, const char* what) {
     return learning::positiveInt(v, kAgentName, what);
   }

@@ -607,9 +607,6 @@ TEST_F(HybridSacFiles, ExploreSnapsWithoutTheActOnlyRules) {
   EXPECT_GT(in_way, 0) << "no explored spot was in the target's way: the test is idle";
 }
 
-// tried_spot_m: in a state met again (eval_mode 3, after a failure), the next object's snapped
-// spot keeps out of the square around the spot sent there before; with 0 it is often the same
-// spot (the continuous head does not depend on the object).
 // explore_act_rules: in its share of the episodes, drawn from each episode's seed, explore acts
 // as act does (the same networks, so the same action); in the others it samples the policy.
 TEST_F(HybridSacFiles, ExploreActsByActsRulesInItsShareOfEpisodes) {
@@ -644,6 +641,9 @@ TEST_F(HybridSacFiles, ExploreActsByActsRulesInItsShareOfEpisodes) {
   expectUserError([&] { bad->reset(1); }, "explore_act_rules must be in [0, 1]");
 }
 
+// tried_spot_m: in a state met again (eval_mode 3, after a failure), the next object's snapped
+// spot keeps out of the square around the spot sent there before; with 0 it is often the same
+// spot (the continuous head does not depend on the object).
 TEST_F(HybridSacFiles, AStateMetAgainGetsASpotAwayFromTheOnesTriedThere) {
   const double tried = 0.02;
   for (double t : {tried, 0.0}) {
@@ -1218,6 +1218,13 @@ TEST_F(Training, BadInputIsRefusedAndNothingIsOverwritten) {
   TrainOptions unknown = small(dir_ + "/x", 60);
   unknown.params["no_such"] = 1;
   expectUserError([&] { runTraining(unknown); }, "has no parameter 'no_such'");
+  for (const auto& [name, value, message] :
+       {std::tuple{"explore_act_rules", 1.5, "explore_act_rules must be in [0, 1]"},
+        {"anchor_kl", -1.0, "anchor_kl must be a finite number, at least 0"}}) {
+    TrainOptions out_of_range = small(dir_ + "/x", 60);
+    out_of_range.params[name] = value;
+    expectUserError([&] { runTraining(out_of_range); }, message);
+  }
   TrainOptions not_learned = small(dir_ + "/y", 60);
   not_learned.agent = "vfh_plus";
   not_learned.params.clear();
