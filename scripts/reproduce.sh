@@ -10,8 +10,8 @@
 #   results/scene/       the exported MJCF of an instance (the scene the checks run on)
 #   results/bench_micro.json  the micro benchmarks (Google Benchmark JSON)
 #   results/models/      the shipped hybrid_sac and dore models (benched as they are; --train
-#                        retrains them first with scripts/train_models.sh, about half an hour
-#                        on 2 cores)
+#                        retrains them first with scripts/train_models.sh, about an hour and a
+#                        half on 2 cores: N = 5 then N = 15 on one, N = 10 on the other)
 #   results/eval_mode/   how hybrid_sac (four ways) and dore (four ways) act at evaluation time
 #   results/python/      the Python module's speed figures and a Python agent benched beside random
 # Usage: scripts/reproduce.sh [--train]
@@ -71,7 +71,7 @@ $ortamp play --instance tests/data/one_blocker_instance.json --actions tests/dat
 mv results/play/one_blocker_steps.jsonl.tmp results/play/one_blocker_steps.jsonl
 
 if [ "$retrain" = 1 ]; then
-  echo "== training the hybrid_sac models (about an hour on 2 cores)" >&2
+  echo "== training the hybrid_sac models (about an hour and a half on 2 cores)" >&2
   scripts/train_models.sh hybrid_sac
   echo "== training the dore models (about 5 minutes on one core)" >&2
   scripts/train_models.sh dore

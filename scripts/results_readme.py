@@ -553,8 +553,9 @@ N = 5 and N = 10, whose training success was still rising at the paper's counts 
 (N = 5 at 61 % in the last tenth of its 40 K steps at commit 7894300; N = 10 at 49 % over the last
 100 episodes at 60 K and 58 % at 300 K at commit bfa0454), and N = 15, which starts from the
 N = 5 checkpoint embedded and is fine-tuned at N = 15 for 300 K steps with its actor anchored to
-that start (below, "A curriculum over N"; run as 150 K steps, then `--steps 300000 --resume`,
-which continues bit for bit; its `train.log` holds both parts). The N = 5 model is the command of
+that start (below, "A curriculum over N"; run as 150 K steps, then `--steps 300000 --resume`, which continues bit for bit; its `train.log`
+holds both parts; its `--out` was a scratch folder, then moved here, and `train_run.json` keeps
+the command as run). The N = 5 model is the command of
 the table run afresh by this commit's code (beside the N = 10 run and, for its last 55 K steps, two
 fine-tuning probes: its wall time counts them). The N = 10 model is the run of the same command
 with `--param obstacle_order=1` and another `--out`, made before `agents/hybrid_sac.json` took
