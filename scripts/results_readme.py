@@ -882,6 +882,22 @@ seed 7 + seed 8 at N = 15, against 30 + 83 for the shipped run at 150 K steps an
 
 Training success rose (those episodes act as the bench does), validation did not: not shipped.
 
+**More act rules tried at N = 15, not kept** (the shipped model; validation seed 7 + seed 8
+against 32 + 84 = 116 of 200; the code stayed out of the repository):
+- The candidates ranked by the critics of the model's checkpoint instead of by the logits, at the
+  argmax's a_c: min_j Q_j alone 30 + 76; min_j Q_j + w log π_d with w = 0.5 / 1 / 2 / 4 / 6 / 10 /
+  20: 105 / 114 / 114 / 118 / 117 / 115 / 114. The anchored actor already weighs the critics.
+- The target's blockers first: the open objects in the target's least-blocked approach strips
+  before any other, then (depth 2, 3) the blockers of those strips' blockers: 116 at each depth
+  (relocations per successful episode 3.29 / 3.28 / 3.28 against 3.34).
+- Spots kept out of the target's angled approach strips (yaw ±15°, ±30°; half-widths 0.05 to
+  0.08 m): 107 to 117. A wider corridor in `reach_first` (0.065 / 0.07 / 0.075 / 0.08 m against
+  the scene's 0.06 m): 114 / 105 / 94 / 90.
+
+The failed episodes (seed 8) mostly hold 5 to 15 successful relocations of 2 to 7 distinct
+obstacles, often the same one moved again, and 1 to 10 failed steps, most of them grasps whose
+gripper linkage (72 mm either side of the pads) meets a neighbour the corridor rule let pass.
+
 
 ## DORE, the grid-map DQN planner — `results/models/dore/`
 
