@@ -886,7 +886,7 @@ Training success rose (those episodes act as the bench does), validation did not
 against 32 + 84 = 116 of 200; the code stayed out of the repository):
 - The candidates ranked by the critics of the model's checkpoint instead of by the logits, at the
   argmax's a_c: min_j Q_j alone 30 + 76; min_j Q_j + w log π_d with w = 0.5 / 1 / 2 / 4 / 6 / 10 /
-  20: 105 / 114 / 114 / 118 / 117 / 115 / 114. The anchored actor already weighs the critics.
+  20: 105 / 114 / 114 / 118 / 117 / 115 / 114. None is clearly better than the logits (116).
 - The target's blockers first: the open objects in the target's least-blocked approach strips
   before any other, then (depth 2, 3) the blockers of those strips' blockers: 116 at each depth
   (relocations per successful episode 3.29 / 3.28 / 3.28 against 3.34).
