@@ -893,6 +893,8 @@ against 32 + 84 = 116 of 200; the code stayed out of the repository):
 - Spots kept out of the target's angled approach strips (yaw ±15°, ±30°; half-widths 0.05 to
   0.08 m): 107 to 117. A wider corridor in `reach_first` (0.065 / 0.07 / 0.075 / 0.08 m against
   the scene's 0.06 m): 114 / 105 / 94 / 90.
+- The obstacles already relocated in the episode skipped while another open one is left (an
+  obstacle within 5, 10 or 20 mm of a spot a relocation put one on): 104 for each.
 
 The failed episodes (seed 8) mostly hold 5 to 15 successful relocations of 2 to 7 distinct
 obstacles, often the same one moved again, and 1 to 10 failed steps, most of them grasps whose
