@@ -3,6 +3,7 @@
 #   results/instances/   the fixed instance sets (N = 5, 10, 15; 50 each; seed 2023)
 #   results/renders/     front and top renders of instance 0 of each set
 #   results/bench/       the bench: table1.md, table2.md, episodes.csv, summary.json, plots, OMPL logs
+#   results/generalisation/ hybrid_sac and dore on fresh sets (seed 31, 150 per N), as held out
 #   results/timing/      hybrid_sac and vfh_plus alone on one worker: the planning-time targets
 #   results/episode/     one vfh_plus episode, a frame per sub-action and a contact sheet
 #   results/play/        a scripted episode (relocate the blocker, grasp the target) and its motions
@@ -79,6 +80,19 @@ fi
 echo "== bench: Table 1 and Table 2 (a few minutes on 2 cores)" >&2
 $ortamp bench --agents hybrid_sac,dore,vfh_plus,random,oracle,nearest_first --objects 5,10,15 --episodes 50 \
   --jobs "${ORTAMP_JOBS:-$(nproc)}" --overwrite --out results/bench
+echo "== generalisation: the learned agents on fresh sets from a seed no choice was made on" >&2
+# Seed 31 was used for nothing else: not for training (seed 1's own instance stream), not for a
+# choice (the validation sets, seeds 7 and 8), not for the kept sets (2023). Screened like the
+# kept sets; certificates are not needed to compare success, hence --queries 1.
+rm -rf results/generalisation
+mkdir -p results/generalisation
+$ortamp instances --objects 5,10,15 --count 150 --seed 31 --queries 1 \
+  --out results/generalisation/instances 2> results/generalisation/instances.stderr.log ||
+  { cat results/generalisation/instances.stderr.log >&2; exit 1; }
+rm results/generalisation/instances.stderr.log
+$ortamp bench --agents hybrid_sac,dore --objects 5,10,15 --episodes 150 \
+  --instances results/generalisation/instances --jobs "${ORTAMP_JOBS:-$(nproc)}" --overwrite \
+  --no-plots --out results/generalisation/bench
 echo "== planning time on one core: hybrid_sac and vfh_plus alone, one worker, three runs" >&2
 # hybrid_sac's act takes microseconds, after environment steps that leave its weights out of the
 # cache, so its median moves by up to 3x from run to run: the results README takes the median of

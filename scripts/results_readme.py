@@ -372,6 +372,27 @@ for n in ("5", "10", "15"):
         target_cells.append(f"N = {n}: {got:.0f} % against the paper's {paper_success[n]} % "
                             f"({'met' if got >= paper_success[n] else 'missed'})")
 targets_line = "; ".join(target_cells) if target_cells else "not benched"
+
+# Generalisation: the learned agents on fresh sets from a seed no choice was made on (seed 31,
+# scripts/reproduce.sh), beside their success on the kept sets; the target is within 8 points.
+held_out_path = os.path.join(root, "generalisation", "bench", "summary.json")
+held_out_rows = []
+if os.path.exists(held_out_path):
+    held_out = json.load(open(held_out_path))
+    for agent in ("hybrid_sac", "dore"):
+        for n in ("5", "10", "15"):
+            k = summary["agents"].get(agent, {}).get(n)
+            f = held_out["agents"].get(agent, {}).get(n)
+            if not k or not f:
+                continue
+            kept, fresh = 100 * k["success_rate"], 100 * f["success_rate"]
+            diff = fresh - kept
+            held_out_rows.append(
+                f"| {agent} | {n} | {kept:.0f} % ({k['episodes']}) | {fresh:.1f} % ({f['episodes']}) | "
+                f"{diff:+.1f} | {'within 8 points' if abs(diff) <= 8 else 'more than 8 points apart'} |")
+held_out_table = ("| agent | N | kept sets (episodes) | fresh sets, seed 31 (episodes) | points | |\n"
+                  "|---|---|---|---|---|---|\n" + "\n".join(held_out_rows)
+                  if held_out_rows else "Not run yet (`scripts/reproduce.sh` runs it).")
 # The planning-time targets: median per successful episode, <= 0.2 ms at N = 15 and at least 50x
 # faster than vfh_plus in the same run.
 def speed_cells_of(summary_):
@@ -704,6 +725,15 @@ Planning time per successful episode, median, in the bench above (two workers, e
 beside the others, the oracle's search included): {speed_line}. The same two agents alone on
 one core (`results/timing/run1..3`: `build/ortamp bench --agents hybrid_sac,vfh_plus --objects 5,10,15
 --episodes 50 --jobs 1`, three times, by `scripts/reproduce.sh` after the bench): {timing_line}.
+
+**Generalisation** (`results/generalisation/`): on fresh sets from a seed that no training run
+and no choice used (`build/ortamp instances --objects 5,10,15 --count 150 --seed 31 --queries 1
+--out results/generalisation/instances`, screened like the kept sets), benched as the kept sets
+are (`build/ortamp bench --agents hybrid_sac,dore --objects 5,10,15 --episodes 150 --instances
+results/generalisation/instances --jobs 2 --no-plots --out results/generalisation/bench`). The
+validation sets (seeds 7 and 8) are not a fair test of this, since every choice was made on them.
+
+{held_out_table}
 
 {curves_table}
 
