@@ -1245,17 +1245,19 @@ TEST_F(Training, BadInputIsRefusedAndNothingIsOverwritten) {
 
 TEST(TrainingSeeds, TrainingInstancesAreNotTheBenchSets) {
   // The first training draws, for the shipped models' seed and for the kept sets' own seed, hold
-  // none of the kept N = 5 instances (compared by their objects' positions).
+  // none of the kept N = 5 instances nor of the held-out ones that results/README.md measures
+  // generalisation on (compared by their objects' positions), and those two sets share none.
   const SceneConfig scene = testing_support::defaultScene();
-  const InstanceSet kept =
-      readInstanceSetFile(scene, std::string(ORTAMP_SOURCE_DIR) + "/bench/instances/n05.json");
   std::set<std::vector<double>> kept_positions;
-  for (const Instance& inst : kept.instances) {
-    std::vector<double> xy;
-    for (const ObjectXY& o : inst.objects) xy.insert(xy.end(), {o.x_m, o.y_m});
-    kept_positions.insert(xy);
-  }
-  ASSERT_EQ(kept_positions.size(), 50u);
+  for (const char* file :
+       {"/bench/instances/n05.json", "/results/generalisation/instances/n05.json"})
+    for (const Instance& inst :
+         readInstanceSetFile(scene, std::string(ORTAMP_SOURCE_DIR) + file).instances) {
+      std::vector<double> xy;
+      for (const ObjectXY& o : inst.objects) xy.insert(xy.end(), {o.x_m, o.y_m});
+      kept_positions.insert(xy);
+    }
+  ASSERT_EQ(kept_positions.size(), 50u + 150u);
   std::set<uint64_t> seeds;
   for (uint64_t seed : {1ULL, 2023ULL})
     for (int64_t episode = 0; episode < 300; ++episode) {
@@ -1264,7 +1266,7 @@ TEST(TrainingSeeds, TrainingInstancesAreNotTheBenchSets) {
       std::vector<double> xy;
       for (const ObjectXY& o : inst.objects) xy.insert(xy.end(), {o.x_m, o.y_m});
       ASSERT_EQ(kept_positions.count(xy), 0u)
-          << "training draw " << episode << " of seed " << seed << " is a kept instance";
+          << "training draw " << episode << " of seed " << seed << " is a bench instance";
     }
   EXPECT_EQ(seeds.size(), 600u) << "training draws repeat an instance seed";
 }
