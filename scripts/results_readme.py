@@ -569,16 +569,18 @@ episode (`train_log.csv`), the run's settings (`train_run.json`) and the curves:
 
 {models_table}
 
-The step counts are the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps), except
-N = 5 and N = 10, whose training success was still rising at the paper's counts in earlier builds
+None of the step counts is the paper's (Fig. 5: its models stop at 40 K, 60 K and 100 K steps):
+N = 5 and N = 10 train longer, since their training success was still rising at the paper's counts in earlier builds
 (N = 5 at 61 % in the last tenth of its 40 K steps at commit 7894300; N = 10 at 49 % over the last
 100 episodes at 60 K and 58 % at 300 K at commit bfa0454), and N = 15, which starts from the
 N = 5 checkpoint embedded and is fine-tuned at N = 15 for 300 K steps with its actor anchored to
 that start (below, "A curriculum over N"; run as 150 K steps, then `--steps 300000 --resume`, which continues bit for bit; its `train.log`
-holds both parts; its `--out` was a scratch folder, then moved here, and `train_run.json` keeps
-the command as run). The N = 5 model is the command of
-the table run afresh by this commit's code (beside the N = 10 run and, for its last 55 K steps, two
-fine-tuning probes: its wall time counts them). The N = 10 model is the run of the same command
+holds both parts; its `--out` was a scratch folder, then moved here: `train_run.json` keeps that
+`--out`, its `init_from` and its `params`, with `--resume` not written in its `command`). The
+N = 5 model is the table's command as run by commit 631090a's code (beside the N = 10 run and,
+for its last 55 K steps, two fine-tuning probes: its wall time counts them); today's code repeats
+it, as far as checked: a 3000-step run of the same command gives the first 603 episodes of its
+`train_log.csv` byte for byte. The N = 10 model is the run of the same command
 with `--param obstacle_order=1` and another `--out`, made before `agents/hybrid_sac.json` took
 that value as its default, to 300 K steps (the model shipped at commit cae8520), then continued
 from its last checkpoint to 450 K (`--steps 450000 --resume`; a resumed run continues bit for
@@ -805,14 +807,15 @@ as it was; its grasp may have been what failed) in every later state, where `tri
 only in the state met again (0.02 / 0.03 / 0.04 / 0.05 / 0.06 m: N = 10 47+143, 48+143, 48+145,
 47+145, 47+145; N = 15 30+77, 29+78, 30+80, 30+80, 29+77).
 
-Tried with them and not kept: the target whenever the corridor rule finds it open (41 + 129 and
+Tried with the first two rules (`reach_first`, `min_move_m`) and not kept: the target whenever the corridor rule finds it open (41 + 129 and
 24 + 65 against 40 + 130 and 24 + 64 at N = 10 and 15); a wider corridor in the rule, 0.07 or
 0.08 m against the scene's 0.06 m (N = 10 40 + 123 and 37 + 118, N = 15 19 + 60 and 16 + 54);
 a wider snap gap at act, 0.04 or 0.05 m (N = 10 38 + 125 and 41 + 118, N = 15 12 + 45 and
 8 + 35). With all four rules the choice of models was checked again: the 300 K N = 10 model
 gives 46 + 134 against 43 + 136 for the shipped 450 K one, the N = 5 model embedded at N = 10
 42 + 126, and the N = 10 model embedded at N = 15 18 + 54 against 24 + 64 for the N = 5 model
-(both with the first two rules), so the models are unchanged. Also tried: training at N = 15
+(both with the first two rules), so the models are unchanged (180 against 179 of 200 at N = 10
+was taken as a tie). Also tried: training at N = 15
 with the corridor rule as an action mask (explore sampled π_d over the open objects only, and
 the losses' π_d and the discrete target entropy, 0.5 · log of the open objects, per state; a
 `mask_blocked` setting in this session's code, not kept), 100 K steps with `--seed 1`: from
@@ -827,7 +830,7 @@ machine: this figure moves by about 20 % between runs). On validation seed 8 at 
 rules and 14.4 us without them (`--jobs 1`).
 
 **How the agent acts at evaluation time** (`scripts/eval_modes.sh`: the shipped models, 50
-instances per N). A failed step leaves the state unchanged, so a deterministic policy repeats its
+instances per N on seed 7 and on the kept sets, 150 on seed 8). A failed step leaves the state unchanged, so a deterministic policy repeats its
 failure until M_a; and a deterministic policy can move obstacles round a cycle of successful
 relocations until M_a (at N = 15 the mode-2 policy mostly moved the nearest obstacle back and forth
 in the front row). The choice is made on two validation sets screened like the kept sets but
@@ -891,7 +894,7 @@ against 30 + 80 for the N = 5 model embedded as it is:
 
 | run | 150 K steps | 300 K steps | training success, last 100 episodes (sampled, no act rules) |
 |---|---|---|---|
-| β = 2 (shipped) | 30 + 83 | 32 + 84 | 16-31 % throughout; α_d rose to 4.0 |
+| β = 2 (shipped) | 30 + 83 | 32 + 84 | 24-32 % per 10 K steps (7-42 % over any 100 episodes); α_d peaked at 4.9 near step 19 K, 4.0 at the end |
 | β = 1, `target_entropy_d_ratio` = 0.3 | 30 + 82 | 29 + 81 | 13-33 %; α_d about 1.0 |
 
 The choice was made on the validation sets; training success, with the policy sampled and none
