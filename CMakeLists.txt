@@ -72,6 +72,7 @@ add_library(ortamp_sim STATIC
   sim/grasp_seed_table.cc
   sim/arm_planner.cc
   sim/clear_spot.cc
+  sim/grasp_sweep.cc
   sim/feasibility.cc
   sim/relocation_search.cc
   sim/instance_certificate.cc
@@ -157,6 +158,7 @@ ortamp_test(test_cli GTest::gmock)
 ortamp_test(test_ik)
 ortamp_test(test_feasibility)
 ortamp_test(test_clear_spot)
+ortamp_test(test_grasp_sweep)
 ortamp_test(test_motion_certificate)
 ortamp_test(test_env)
 ortamp_test(test_agents ortamp_bench ortamp_agents)

@@ -27,10 +27,14 @@
 // state met earlier in the episode (after a failure, or after a cycle of successful relocations,
 // which mode 2 never notices) the best object not chosen there yet, sampling once every object
 // was. results/README.md gives the measured effect of each.
-// reach_first (1, the default, act only): the argmax skips the objects whose every approach
-// corridor holds another object (graspableByCorridor, sim/instance.h) while another is left. Such
-// a grasp fails and leaves the state as it was: at N = 15 the embedded N = 5 policy spent 421 of
-// the 1515 steps of its failed validation episodes on them (results/README.md).
+// reach_first (2, the default, act only): the argmax skips the objects whose every approach
+// line meets another object while another is left. Such a grasp fails and leaves the state as it
+// was: at N = 15 the embedded N = 5 policy spent 421 of the 1515 steps of its failed validation
+// episodes on them (results/README.md). 1 judges the way in by the corridor rule
+// (graspableByCorridor, sim/instance.h: a strip 0.06 m either side of the line), 2 by the
+// gripper's swept footprint (graspableBySweep, sim/grasp_sweep.h), which also sees the knuckles
+// and the linkage 72 mm either side: on validation seed 8 at N = 15 the failed grasps fell from
+// 380 to 209 of the 150 episodes' steps.
 // min_move_m (0.03 m, act only): the argmax also skips a relocation whose snapped spot is nearer
 // than that to where its object stands (moves()).
 // base_on_rail (1, act only): a base command past either end of the base's rail is brought back
@@ -108,6 +112,7 @@
 #include "agents/obstacle_order.h"
 #include "sim/clear_spot.h"
 #include "sim/errors.h"
+#include "sim/grasp_sweep.h"
 #include "sim/observation_view.h"
 #include "sim/random.h"
 
@@ -242,8 +247,8 @@ class HybridSac : public LearningAgent {
                       "act: 0 sample, 1 argmax, 2 argmax, sample after a failure, 3 argmax, "
                       "next best object in a state met before");
     ORTAMP_HSAC_PARAM(reach_first,
-                      "act: 1 the argmax skips objects the corridor rule finds blocked while "
-                      "another is left; 0 it does not");
+                      "act: the argmax skips objects found blocked while another is left, by 1 "
+                      "the corridor rule, 2 the gripper's swept footprint; 0 it does not");
     ORTAMP_HSAC_PARAM(
         min_move_m,
         "act: the argmax skips a relocation whose snapped spot is nearer than this to "
@@ -302,8 +307,8 @@ class HybridSac : public LearningAgent {
     requireModelFor(obs);
     const int mode = static_cast<int>(*eval_mode_);
     if (mode < 0 || mode > 3) throw UserError("hybrid_sac: eval_mode must be 0, 1, 2 or 3");
-    if (*reach_first_ != 0 && *reach_first_ != 1)
-      throw UserError("hybrid_sac: reach_first must be 0 or 1");
+    if (*reach_first_ != 0 && *reach_first_ != 1 && *reach_first_ != 2)
+      throw UserError("hybrid_sac: reach_first must be 0, 1 or 2");
     if (!(*min_move_m_ >= 0 && *min_move_m_ < 1))
       throw UserError("hybrid_sac: min_move_m must be in [0, 1) m");
     if (*base_on_rail_ != 0 && *base_on_rail_ != 1)
@@ -378,7 +383,7 @@ class HybridSac : public LearningAgent {
     });
     assert(!ranked_.empty() && ranked_[0] == argmax.object);
     // Pass 1 tries the objects reach_first leaves in; pass 2, when it leaves none, all of them.
-    for (int pass = *reach_first_ == 1 ? 1 : 2; pass <= 2; ++pass) {
+    for (int pass = *reach_first_ != 0 ? 1 : 2; pass <= 2; ++pass) {
       std::optional<std::pair<Action, int>> last;
       for (int k : ranked_) {
         if (pass == 1 && !open(obs, k)) continue;
@@ -787,13 +792,18 @@ class HybridSac : public LearningAgent {
     return a;
   }
 
-  // reach_first: is some approach corridor of view object k free of other objects
-  // (graspableByCorridor, the geometry the environment's grasp checks sweep)? A grasp of an object
-  // without one fails and leaves the state as it was, so choosing it spends one of the M_a
-  // attempts for nothing.
+  // reach_first: is some approach line to view object k free of other objects? A grasp of an
+  // object without one fails and leaves the state as it was, so choosing it spends one of the M_a
+  // attempts for nothing. 1 asks the corridor rule (graspableByCorridor, the instance generator's
+  // strip), 2 the gripper's swept footprint (graspableBySweep), which also sees the knuckles and
+  // the linkage 72 mm either side of the line.
   bool open(const Observation& obs, int k) const {
+    const int index = view_[static_cast<size_t>(k)];
+    if (*reach_first_ == 2)
+      return graspableBySweep(obs.approach_corridor, obs.grasp_sweep, obs.workspace_x_min_m,
+                              obs.workspace_y_max_m, obs.object_radius_m, obs.positions, index);
     return graspableByCorridor(obs.approach_corridor, obs.workspace_x_min_m, obs.workspace_y_max_m,
-                               obs.object_radius_m, obs.positions, view_[static_cast<size_t>(k)]);
+                               obs.object_radius_m, obs.positions, index);
   }
 
   // The action with its spot snapped (snap_spot = 1) to the nearest one that keeps snap_gap_m to

@@ -788,13 +788,19 @@ the snap's wall distance of 0.07 m: the linkage stands 72 mm either side of the 
 (`scenes/README.md`). `act_snap_wall_m` = 0.075 m keeps the walls that far in act (explore keeps
 the trained `snap_wall_m`, 0.07 m; 0.0725 / 0.073 / 0.075 / 0.0775 / 0.08 m: N = 10 47+140,
 47+140, 47+140, 43+137, 43+140; N = 15 29+81, 29+81, 29+81, 29+81, 28+81, the first and fourth
-without `base_on_rail`). Tried with them and not kept: a stricter reach test for `reach_first`,
-the gripper's outline swept along each approach (the fingers' 0.06 m strip and, from 20 mm
-behind the grasp point, the knuckles and linkage, 0.072 m either side): it told the failed
-grasps of the N = 15 seed-8 episodes well (297 of 386 failed grasps and 4 of 1058 successful
-ones were blocked by it) and cut the failed grasps from 386 to 229, but success moved by one
-episode (N = 5 48+148, N = 10 48+140, N = 15 29+82): the steps it saves go to relocations that
-do not clear the target. A wider approach strip for the snap, 0.1 / 0.105 / 0.11 m: N = 10
+without `base_on_rail`). Tried with them and not kept then: a stricter reach test for
+`reach_first`, the gripper's outline swept along each approach (the fingers' 0.06 m strip and,
+from 20 mm behind the grasp point, the knuckles and linkage, 0.072 m either side): it told the
+failed grasps of the N = 15 seed-8 episodes well (297 of 386 failed grasps and 4 of 1058
+successful ones were blocked by it) and cut the failed grasps from 386 to 229, but success moved
+by one episode (N = 5 48+148, N = 10 48+140, N = 15 29+82): the steps it saves go to relocations
+that do not clear the target. Measured again with every later rule and the anchored N = 15 model,
+as `reach_first` = 2 (`graspableBySweep`, `sim/grasp_sweep.h`: the scene's gripper at the
+pre-grasp opening, and a yaw left out when the knuckles would meet a side wall), it is the
+default now: validation seed 7 + seed 8 N = 5 49 + 149, N = 10 48 + 146, N = 15 32 + 86 against
+48 + 149, 48 + 145 and 32 + 84 with the corridor rule (`--param hybrid_sac.reach_first=1`), and
+on seed 8 at N = 15 the failed grasps fell from 380 to 209 of the steps (of obstacles 254 to
+152, of the target 126 to 57). A wider approach strip for the snap, 0.1 / 0.105 / 0.11 m: N = 10
 46+141, 46+139, 46+135; N = 15 28+74, 27+66, 27+68.
 
 And two for the spot, from the same sessions' traces of N = 15: when no spot cleared every box,
@@ -915,8 +921,9 @@ seed 7 + seed 8 at N = 15, against 30 + 83 for the shipped run at 150 K steps an
 
 Training success rose (those episodes act as the bench does), validation did not: not shipped.
 
-**More act rules tried at N = 15, not kept** (the shipped model; validation seed 7 + seed 8
-against 32 + 84 = 116 of 200; the code stayed out of the repository):
+**More act rules tried at N = 15, not kept** (the shipped model with `reach_first` = 1, before
+the footprint became the default; validation seed 7 + seed 8 against 32 + 84 = 116 of 200; the
+code stayed out of the repository):
 - The candidates ranked by the critics of the model's checkpoint instead of by the logits, at the
   argmax's a_c: min_j Q_j alone 30 + 76; min_j Q_j + w log π_d with w = 0.5 / 1 / 2 / 4 / 6 / 10 /
   20: 105 / 114 / 114 / 118 / 117 / 115 / 114. None is clearly better than the logits (116).

@@ -159,6 +159,7 @@ Observation Env::observe() const {
   o.base_nominal_x_m = s.base.x_nominal_m;
   o.robot_reference = robotReference();
   o.approach_corridor = s.corridor;
+  o.grasp_sweep = graspSweepOf(s.gripper);
   o.base_command_min_m = s.env.base_command_min_m;
   o.base_command_max_m = s.env.base_command_max_m;
   o.base_x_min_m = s.base.x_min_m;

@@ -25,6 +25,7 @@
 
 #include "sim/feasibility.h"
 #include "sim/feasibility_query.h"
+#include "sim/grasp_sweep.h"
 #include "sim/instance.h"
 #include "sim/motion.h"
 #include "sim/world.h"
@@ -56,6 +57,9 @@ struct Observation {
   // The gripper's approach corridors (the scene's), for graspableByCorridor on `positions` with
   // workspace_x_min_m (the shelf front), workspace_y_max_m and object_radius_m.
   CorridorConfig approach_corridor;
+  // The open gripper's footprint along an approach line (the scene's gripper), for
+  // graspableBySweep with the same arguments: sim/grasp_sweep.h.
+  GraspSweep grasp_sweep;
   // The action mapping, so agents can aim: [-1, 1] -> metres.
   double base_command_min_m = 0, base_command_max_m = 0;
   // The base's rail limits (the far one keeps the chassis its gap from the shelf): a base

@@ -22,6 +22,7 @@
 #include "agents/learning/trainer.h"
 #include "agents/obstacle_order.h"
 #include "sim/env.h"
+#include "sim/grasp_sweep.h"
 #include "sim/instance.h"
 #include "sim/observation_view.h"
 #include "tests/learned_agent_support.h"
@@ -729,45 +730,58 @@ TEST_F(HybridSacFiles, ReachFirstSkipsObjectsWhoseEveryCorridorIsBlocked) {
   agent->setParam("eval_mode", 1);
   agent->setParam("snap_spot", 0);  // a snapped spot depends on the object moved
   agent->initialize(10, 6);
-  const auto graspable = [&](const Observation& o, int k) {
-    return graspableByCorridor(scene_, o.positions, k);
+  // reach_first 1 asks the corridor rule, 2 the gripper's swept footprint.
+  const auto graspable = [&](int mode, const Observation& o, int k) {
+    return mode == 1 ? graspableByCorridor(scene_, o.positions, k)
+                     : graspableBySweep(o.approach_corridor, o.grasp_sweep, o.workspace_x_min_m,
+                                        o.workspace_y_max_m, o.object_radius_m, o.positions, k);
   };
-  int skipped = 0;
-  for (uint64_t seed = 1; seed <= 40; ++seed) {
-    const Observation o = env10.reset(seed);
-    agent->setParam("reach_first", 0);
-    agent->reset(seed);
-    const Action plain = agent->act(o);
-    agent->setParam("reach_first", 1);
-    agent->reset(seed);
-    const Action reach = agent->act(o);
-    // The scene's rule and the one on the observation's geometry are the same.
-    for (int k = 0; k < 10; ++k)
-      ASSERT_EQ(graspable(o, k),
-                graspableByCorridor(o.approach_corridor, o.workspace_x_min_m, o.workspace_y_max_m,
-                                    o.object_radius_m, o.positions, k));
-    EXPECT_TRUE(graspable(o, reach.object)) << seed;  // generated boards have reachable objects
-    if (graspable(o, plain.object)) {
-      EXPECT_EQ(reach.object, plain.object) << seed;
-    } else {
-      ++skipped;
+  int only_the_sweep_skips = 0;
+  for (int mode : {1, 2}) {
+    int skipped = 0;
+    for (uint64_t seed = 1; seed <= 40; ++seed) {
+      const Observation o = env10.reset(seed);
+      agent->setParam("reach_first", 0);
+      agent->reset(seed);
+      const Action plain = agent->act(o);
+      agent->setParam("reach_first", mode);
+      agent->reset(seed);
+      const Action reach = agent->act(o);
+      // The scene's rule and the one on the observation's geometry are the same; the
+      // observation's footprint is the scene's gripper's.
+      for (int k = 0; k < 10; ++k)
+        ASSERT_EQ(graspableByCorridor(scene_, o.positions, k),
+                  graspableByCorridor(o.approach_corridor, o.workspace_x_min_m, o.workspace_y_max_m,
+                                      o.object_radius_m, o.positions, k));
+      ASSERT_EQ(o.grasp_sweep.wide_half_m, graspSweepOf(scene_.gripper).wide_half_m);
+      // Generated boards have reachable objects.
+      EXPECT_TRUE(graspable(mode, o, reach.object)) << mode << " " << seed;
+      if (graspable(mode, o, plain.object)) {
+        EXPECT_EQ(reach.object, plain.object) << mode << " " << seed;
+      } else {
+        ++skipped;
+        only_the_sweep_skips += mode == 2 && graspable(1, o, plain.object);
+      }
+      EXPECT_EQ(reach.place, plain.place) << seed;  // the continuous part is the argmax's
     }
-    EXPECT_EQ(reach.place, plain.place) << seed;  // the continuous part is the argmax's
+    EXPECT_GT(skipped, 3) << "the argmax never chose a blocked object: the test is idle";
   }
-  EXPECT_GT(skipped, 3) << "the argmax never chose a blocked object: the test is idle";
+  EXPECT_GT(only_the_sweep_skips, 0) << "the footprint never differed from the corridor rule";
   // A row of objects 0.08 m apart blocks every one of them (each neighbour stands within the
   // open gripper's half-width plus a radius, 0.095 m): nothing to skip to, the plain argmax.
   Observation row = env10.reset(3);
   for (int k = 0; k < 10; ++k) row.positions[static_cast<size_t>(k)] = {1.0, -0.36 + 0.08 * k};
-  for (int k = 0; k < 10; ++k) ASSERT_FALSE(graspable(row, k)) << k;
   agent->setParam("reach_first", 0);
   agent->reset(1);
   const int plain = agent->act(row).object;
-  agent->setParam("reach_first", 1);
-  agent->reset(1);
-  EXPECT_EQ(agent->act(row).object, plain);
-  agent->setParam("reach_first", 2);
-  expectUserError([&] { agent->act(row); }, "reach_first must be 0 or 1");
+  for (int mode : {1, 2}) {
+    for (int k = 0; k < 10; ++k) ASSERT_FALSE(graspable(mode, row, k)) << mode << " " << k;
+    agent->setParam("reach_first", mode);
+    agent->reset(1);
+    EXPECT_EQ(agent->act(row).object, plain) << mode;
+  }
+  agent->setParam("reach_first", 3);
+  expectUserError([&] { agent->act(row); }, "reach_first must be 0, 1 or 2");
 }
 
 // min_move_m: a relocation that would set its object down where it stands is passed over for the
