@@ -13,9 +13,9 @@
 # (`--init-from`: the actor acts on the target and the 4 obstacles nearest its way in as at
 # N = 5), then fine-tuned at N = 15 for 300 K steps with the actor anchored to that start
 # (`anchor_kl` = 2, about an hour on one core after N = 5). On both validation sets it beat the
-# N = 5 model embedded as it is (116 against 110 of 200), which had beaten the model trained at
-# N = 15 from scratch and every unanchored fine-tuning tried (scripts/eval_curriculum.sh,
-# results/README.md).
+# N = 5 model embedded as it is (116 against 110 of 200 then, 118 against 115 with reach_first 2),
+# which had beaten the model trained at N = 15 from scratch and every unanchored fine-tuning
+# tried (scripts/eval_curriculum.sh, results/README.md).
 # dore trains at N = 5 (about 5 minutes on one core); its networks are fully convolutional, so
 # its N = 10 and N = 15 models are the N = 5 model as it is (`--steps 0 --init-from`). On both
 # validation sets that beat the model fine-tuned at N = 10 from it (60 K steps, epsilon from 0.5)
