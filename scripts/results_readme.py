@@ -386,11 +386,12 @@ if os.path.exists(held_out_path):
             if not k or not f:
                 continue
             kept, fresh = 100 * k["success_rate"], 100 * f["success_rate"]
-            diff = fresh - kept
+            # Judged on the difference as printed, so a float a hair past the limit cannot flip it.
+            diff = round(fresh - kept, 1)
             held_out_rows.append(
                 f"| {agent} | {n} | {kept:.0f} % ({k['episodes']}) | {fresh:.1f} % ({f['episodes']}) | "
                 f"{diff:+.1f} | {'within 8 points' if abs(diff) <= 8 else 'more than 8 points apart'} |")
-held_out_table = ("| agent | N | kept sets (episodes) | fresh sets, seed 31 (episodes) | points | |\n"
+held_out_table = ("| agent | N | kept sets (episodes) | fresh sets, seed 31 (episodes) | points | target |\n"
                   "|---|---|---|---|---|---|\n" + "\n".join(held_out_rows)
                   if held_out_rows else "Not run yet (`scripts/reproduce.sh` runs it).")
 # The planning-time targets: median per successful episode, <= 0.2 ms at N = 15 and at least 50x
@@ -579,7 +580,7 @@ holds both parts; its `--out` was a scratch folder, then moved here: `train_run.
 `--out`, its `init_from` and its `params`, with `--resume` not written in its `command`). The
 N = 5 model is the table's command as run by commit 631090a's code (beside the N = 10 run and,
 for its last 55 K steps, two fine-tuning probes: its wall time counts them); today's code repeats
-it, as far as checked: a 3000-step run of the same command gives the first 603 episodes of its
+it, as far as checked: a 3000-step run of the same command gives the first 604 episodes of its
 `train_log.csv` byte for byte. The N = 10 model is the run of the same command
 with `--param obstacle_order=1` and another `--out`, made before `agents/hybrid_sac.json` took
 that value as its default, to 300 K steps (the model shipped at commit cae8520), then continued
@@ -800,7 +801,9 @@ pre-grasp opening, and a yaw left out when the knuckles would meet a side wall),
 default now: validation seed 7 + seed 8 N = 5 49 + 149, N = 10 48 + 146, N = 15 32 + 86 against
 48 + 149, 48 + 145 and 32 + 84 with the corridor rule (`--param hybrid_sac.reach_first=1`), and
 on seed 8 at N = 15 the failed grasps fell from 380 to 209 of the steps (of obstacles 254 to
-152, of the target 126 to 57). A wider approach strip for the snap, 0.1 / 0.105 / 0.11 m: N = 10
+152, of the target 126 to 57; the `ii` codes in the `failures` column of `episodes.csv` at N = 15,
+209 in `results/eval_mode/val8_mode3`, 380 in the same bench with
+`--param hybrid_sac.reach_first=1`). A wider approach strip for the snap, 0.1 / 0.105 / 0.11 m: N = 10
 46+141, 46+139, 46+135; N = 15 28+74, 27+66, 27+68.
 
 And two for the spot, from the same sessions' traces of N = 15: when no spot cleared every box,
@@ -935,6 +938,15 @@ code stayed out of the repository):
   the scene's 0.06 m): 114 / 105 / 94 / 90.
 - The obstacles already relocated in the episode skipped while another open one is left (an
   obstacle within 5, 10 or 20 mm of a spot a relocation put one on): 104 for each.
+
+And with the footprint (`reach_first` = 2, 32 + 86 = 118): the target's blockers first as above,
+their strips now the footprint's (`sweptStrips`), at depth 1 / 2 / 3: 119 / 120 / 120; spots kept
+out of the target's footprint strips by the same staircase of boxes (0.03 m slices, the footprint's
+half-width plus a radius), the emptiest strips / every strip / those within one blocker of the
+emptiest: 116 / 115 / 115, and with the blockers first at depth 2: 116 / 114 / 115 (0.06 m
+half-width, emptiest strips: 115). In the snap's search (`nearestClearSpot`), testing the circle
+and the box that blocked the last candidate first gives the same answers, 9 % faster on the 2431
+recorded N = 15 queries; the 50x target at N = 15 needs about 37 % off all of act, so it was left.
 
 The failed episodes (seed 8) mostly hold 5 to 15 successful relocations of 2 to 7 distinct
 obstacles, often the same one moved again, and 1 to 10 failed steps, most of them grasps whose

@@ -1,12 +1,15 @@
 // The gripper's swept footprint (sim/grasp_sweep.h): its size from the scene's gripper, and which
-// objects it meets, against hand-computed cases beside the corridor rule's verdicts.
+// objects it meets, against hand-computed cases beside the corridor rule's verdicts and the
+// environment's own grasp check.
 #include "sim/grasp_sweep.h"
 
 #include <gtest/gtest.h>
 
 #include <vector>
 
+#include "sim/env.h"
 #include "sim/instance.h"
+#include "sim/world.h"
 #include "tests/test_support.h"
 
 namespace ortamp {
@@ -86,6 +89,30 @@ TEST_F(SweptStrips, AYawWhoseKnucklesMeetASideWallIsLeftOut) {
             3u);
   EXPECT_EQ(strips(walled, 0).size(), 2u);
   EXPECT_TRUE(sweepOpen(walled, 0));
+}
+
+// The forecast against the environment's own grasp check (IK, the approach line's collisions,
+// the arm's motion), at any base position on the rail: the pair 0.10 m off the target's line
+// that the corridor rule lets pass stops every grasp of the target; 0.11 m off, the way is clear
+// for the footprint and for the environment alike: both flip within that centimetre.
+TEST_F(SweptStrips, ItsVerdictsAreTheEnvironmentsOnTheHandPlacedBoards) {
+  Env env(std::make_shared<const World>(scene_, 3));
+  const Observation o = env.reset(1);
+  ASSERT_NE(o.query, nullptr);
+  const auto envGraspable = [&](const std::vector<ObjectXY>& board) {
+    for (double base_x_m = scene_.base.x_min_m; base_x_m <= scene_.base.x_max_m; base_x_m += 0.05)
+      if (o.query->canGrasp(board, 0, base_x_m)) return true;
+    return false;
+  };
+  const std::vector<ObjectXY> tight{
+      {front_ + 0.3, 0.0}, {front_ + 0.15, 0.10}, {front_ + 0.15, -0.10}};
+  const std::vector<ObjectXY> wide{
+      {front_ + 0.3, 0.0}, {front_ + 0.15, 0.11}, {front_ + 0.15, -0.11}};
+  EXPECT_TRUE(graspableByCorridor(scene_, tight, 0));
+  EXPECT_FALSE(sweepOpen(tight, 0));
+  EXPECT_FALSE(envGraspable(tight));
+  EXPECT_TRUE(sweepOpen(wide, 0));
+  EXPECT_TRUE(envGraspable(wide));
 }
 
 TEST_F(SweptStrips, AnIndexOutOfRangeIsAUserError) {
