@@ -56,47 +56,81 @@ function(ortamp_target_defaults target)
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
 endfunction()
 
-# ---- sim/: the world, kinematics, IK, collision, rendering (no LibTorch here) ----
-add_library(ortamp_sim STATIC
-  sim/json_io.cc
-  sim/scene_config.cc
-  sim/instance.cc
-  sim/scene_builder.cc
-  sim/mujoco_guard.cc
-  sim/world.cc
-  sim/renderer.cc
-  sim/robot_chain.cc
-  sim/robot_urdf.cc
-  sim/arm_kinematics.cc
-  sim/ik.cc
-  sim/grasp_seed_table.cc
-  sim/arm_planner.cc
-  sim/clear_spot.cc
-  sim/grasp_sweep.cc
-  sim/feasibility.cc
-  sim/relocation_search.cc
-  sim/instance_certificate.cc
-  sim/env.cc
-  sim/scene_calibration.cc
-)
-ortamp_target_defaults(ortamp_sim)
-target_compile_definitions(ortamp_sim PRIVATE ORTAMP_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+# ---- sim/: the world by stage, one static library each (no LibTorch here) ----
+# common < model < physics < motion < task: a stage links only the one below it, and
+# cmake/check_layers.cmake (the ortamp_layers target, built before any library) refuses a source
+# that includes a header of a higher stage.
+file(GLOB_RECURSE ORTAMP_LAYERED_SOURCES CONFIGURE_DEPENDS
+  sim/*.h sim/*.cc agents/*.h agents/*.cc baselines/*.h baselines/*.cc bench/*.h bench/*.cc)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/ortamp_layers.stamp
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DSTAMP=${CMAKE_BINARY_DIR}/ortamp_layers.stamp
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  DEPENDS ${ORTAMP_LAYERED_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  COMMENT "Checking that includes point one way (cmake/check_layers.cmake)")
+add_custom_target(ortamp_layers ALL DEPENDS ${CMAKE_BINARY_DIR}/ortamp_layers.stamp)
+
+# ortamp_sim_stage(STAGE BELOW SOURCES...): the library of sim/STAGE, linking BELOW publicly.
+function(ortamp_sim_stage stage below)
+  add_library(ortamp_sim_${stage} STATIC ${ARGN})
+  ortamp_target_defaults(ortamp_sim_${stage})
+  add_dependencies(ortamp_sim_${stage} ortamp_layers)
+  if(below)
+    target_link_libraries(ortamp_sim_${stage} PUBLIC ortamp_sim_${below})
+  endif()
+endfunction()
+
 # OpenBLAS first on every link line: Ceres pulls in ATLAS's libf77blas, which otherwise comes
-# before LibTorch's libblas.so.3 and so answers LibTorch's sgemm_; ATLAS made a training run about
-# 1.7x slower (36.5 s against 21.0 s for 6000 hybrid_sac steps at N = 5). Nothing in sim/ calls
-# BLAS (Ceres solves the IK with DENSE_QR on Eigen); the order only decides whose sgemm_ wins.
+# before LibTorch's libblas.so.3 and so answers LibTorch's sgemm_ (a training step is then much
+# slower, docs/experiments.md). Nothing in sim/ calls BLAS (Ceres solves the IK with DENSE_QR on
+# Eigen); the order only decides whose sgemm_ wins.
 find_library(ORTAMP_OPENBLAS NAMES libopenblas.so.0 openblas
   PATHS /usr/lib/x86_64-linux-gnu/openblas-pthread)
 if(NOT ORTAMP_OPENBLAS)
   message(FATAL_ERROR "OpenBLAS not found: run scripts/setup.sh (package libopenblas0-pthread)")
 endif()
-target_link_libraries(ortamp_sim PUBLIC ${ORTAMP_OPENBLAS}
-  mujoco::mujoco nlohmann_json::nlohmann_json Eigen3::Eigen
-  ${OpenCV_LIBS} ${OSMESA_LIBRARY} Ceres::ceres
-  ${OMPL_LIBRARIES} ${urdfdom_LIBRARIES})
-target_include_directories(ortamp_sim SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
-target_include_directories(ortamp_sim SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_include_directories(ortamp_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+# common: errors, JSON reading, the seeded generator.
+ortamp_sim_stage(common "" sim/common/json_io.cc)
+target_link_libraries(ortamp_sim_common PUBLIC ${ORTAMP_OPENBLAS} nlohmann_json::nlohmann_json
+  Eigen3::Eigen)
+
+# model: the scene configuration, instances, the robot's chain, URDF and the MJCF builder.
+ortamp_sim_stage(model common
+  sim/model/scene_config.cc
+  sim/model/instance.cc
+  sim/model/robot_names.cc
+  sim/model/robot_chain.cc
+  sim/model/robot_urdf.cc
+  sim/model/scene_builder.cc)
+target_compile_definitions(ortamp_sim_model PRIVATE ORTAMP_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+target_link_libraries(ortamp_sim_model PUBLIC ${urdfdom_LIBRARIES})
+target_include_directories(ortamp_sim_model SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+
+# physics: MuJoCo's model and data (World), collision, the OSMesa renderer.
+ortamp_sim_stage(physics model sim/physics/mujoco_guard.cc sim/physics/world.cc
+  sim/physics/renderer.cc)
+target_link_libraries(ortamp_sim_physics PUBLIC mujoco::mujoco ${OpenCV_LIBS} ${OSMESA_LIBRARY})
+target_include_directories(ortamp_sim_physics SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+# motion: the arm's kinematics, Ceres IK, the grasp seed table, the OMPL arm planner.
+ortamp_sim_stage(motion physics sim/motion/arm_kinematics.cc sim/motion/ik.cc
+  sim/motion/grasp_seed_table.cc sim/motion/arm_planner.cc)
+target_link_libraries(ortamp_sim_motion PUBLIC Ceres::ceres ${OMPL_LIBRARIES})
+target_include_directories(ortamp_sim_motion SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
+
+# task: feasibility, the Env, spots and footprints, the relocation search, certificates.
+ortamp_sim_stage(task motion
+  sim/task/clear_spot.cc
+  sim/task/grasp_sweep.cc
+  sim/task/feasibility.cc
+  sim/task/relocation_search.cc
+  sim/task/instance_certificate.cc
+  sim/task/env.cc
+  sim/task/scene_calibration.cc)
+
+# ortamp_sim: the whole of sim/, for what sits above it.
+add_library(ortamp_sim INTERFACE)
+target_link_libraries(ortamp_sim INTERFACE ortamp_sim_task)
 
 # ---- agents/ and baselines/: one source file per agent, registered by ORTAMP_REGISTER_AGENT.
 # An OBJECT library, so the static registrations are never dropped by the linker.
@@ -140,8 +174,9 @@ ortamp_target_defaults(ortamp_test_main)
 target_link_libraries(ortamp_test_main PUBLIC ortamp_sim GTest::gtest)
 target_compile_definitions(ortamp_test_main PUBLIC ORTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-function(ortamp_test name)
-  add_executable(${name} tests/${name}.cc)
+# ortamp_test(DIR NAME LIBS...): the GoogleTest suite DIR/NAME.cc, one CTest test per case.
+function(ortamp_test dir name)
+  add_executable(${name} ${dir}/${name}.cc)
   ortamp_target_defaults(${name})
   target_link_libraries(${name} PRIVATE ortamp_test_main ${ARGN})
   target_compile_definitions(${name} PRIVATE
@@ -150,22 +185,31 @@ function(ortamp_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-ortamp_test(test_scene)
-ortamp_test(test_urdf)
-ortamp_test(test_instance)
-ortamp_test(test_render)
-ortamp_test(test_cli GTest::gmock)
-ortamp_test(test_ik)
-ortamp_test(test_feasibility)
-ortamp_test(test_clear_spot)
-ortamp_test(test_grasp_sweep)
-ortamp_test(test_motion_certificate)
-ortamp_test(test_env)
-ortamp_test(test_agents ortamp_bench ortamp_agents)
-ortamp_test(test_bench ortamp_bench ortamp_agents GTest::gmock)
-ortamp_test(test_replay ortamp_agents)
-ortamp_test(test_learning ortamp_agents)
-ortamp_test(test_dore ortamp_agents)
+ortamp_test(sim/model/test test_scene)
+ortamp_test(sim/model/test test_urdf)
+ortamp_test(sim/model/test test_instance)
+ortamp_test(sim/physics/test test_render)
+ortamp_test(sim/motion/test test_ik)
+ortamp_test(sim/motion/test test_motion_certificate)
+ortamp_test(sim/task/test test_feasibility)
+ortamp_test(sim/task/test test_clear_spot)
+ortamp_test(sim/task/test test_grasp_sweep)
+ortamp_test(sim/task/test test_env)
+ortamp_test(tests test_cli GTest::gmock)
+ortamp_test(tests test_agents ortamp_bench ortamp_agents)
+ortamp_test(tests test_bench ortamp_bench ortamp_agents GTest::gmock)
+ortamp_test(tests test_replay ortamp_agents)
+ortamp_test(tests test_learning ortamp_agents)
+ortamp_test(tests test_dore ortamp_agents)
+
+# The layer check refuses an upward include (a fixture tree with one) and passes the real tree.
+add_test(NAME layers_refuse_an_upward_include
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/tests/data/layers_upward
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(layers_refuse_an_upward_include PROPERTIES PASS_REGULAR_EXPRESSION
+  "sim/model/scene_names.h: includes sim/task/env.h \\(sim/model sits below physics, motion, task\\)")
+add_test(NAME layers_hold_in_the_source_tree
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
 
 # ---- python/: `import ortamp` (pybind11), built into build/python ----
 if(ORTAMP_PYTHON)
@@ -198,6 +242,25 @@ if(ORTAMP_PYTHON)
     COMMAND ${ORTAMP_PYTHON_EXECUTABLE} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/python -v)
   set_tests_properties(python_module PROPERTIES TIMEOUT 900
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ORTAMP_CLI=$<TARGET_FILE:ortamp>;ORTAMP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
+
+# ---- the pages: every command of README.md, docs/ and results/README.md, run as a reader would
+# (tests/docs/test_doc_commands.py; not under the sanitizers, whose tree has no Python module).
+if(ORTAMP_PYTHON)
+  foreach(page README.md docs/cli.md docs/environment.md docs/agents.md results/README.md)
+    string(MAKE_C_IDENTIFIER ${page} page_id)
+    add_test(NAME doc_commands_${page_id}
+      COMMAND ${ORTAMP_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/docs/test_doc_commands.py ${page})
+    set_tests_properties(doc_commands_${page_id} PROPERTIES TIMEOUT 1200
+      ENVIRONMENT "ORTAMP_SOURCE_DIR=${PROJECT_SOURCE_DIR};ORTAMP_BUILD_DIR=${CMAKE_BINARY_DIR}")
+  endforeach()
+  # The runner itself: a failing command fails its page, with the page's line named.
+  add_test(NAME doc_commands_fail_on_a_failing_command
+    COMMAND ${ORTAMP_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/docs/test_doc_commands.py
+            tests/data/doc_page_failing.md)
+  set_tests_properties(doc_commands_fail_on_a_failing_command PROPERTIES
+    ENVIRONMENT "ORTAMP_SOURCE_DIR=${PROJECT_SOURCE_DIR};ORTAMP_BUILD_DIR=${CMAKE_BINARY_DIR}"
+    PASS_REGULAR_EXPRESSION "FAIL tests/data/doc_page_failing.md:10: expected exit 0, got 3: exit 3")
 endif()
 
 # ---- micro benchmarks ----

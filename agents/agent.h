@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/env.h"
-#include "sim/errors.h"
+#include "sim/common/errors.h"
+#include "sim/task/env.h"
 
 namespace ortamp {
 

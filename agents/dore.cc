@@ -22,7 +22,7 @@
 //     Nor, unless no other cell is free, in the target's way in: in front of the target and less
 //     than corridor_m (0.11 m: the open gripper's half-width, 0.06 m, plus a radius and a margin)
 //     from its line along x. Greedy placements went to the front row, where a cell in the
-//     target's way puts the obstacle straight back (results/README.md has the measured effect).
+//     target's way puts the obstacle straight back (docs/experiments.md).
 //   - Networks: small and fully convolutional (3x3 conv, 3x3 conv, a global summary of mean and
 //     max over the cells fed back to every cell, two 1x1 convs), so the weights do not depend on
 //     the grid size and the same design runs at both resolutions.
@@ -33,8 +33,8 @@
 //     target_update_steps updates; epsilon-greedy over the valid cells, linear from eps_start to
 //     eps_end over eps_decay_steps environment steps (uniform before learning_starts).
 //   - Curriculum: the weights do not depend on N, so `ortamp train --init-from` starts a run for
-//     one N from a model of another (scripts/train_models.sh: 5, then 10 from 5; the N = 15 model
-//     is the N = 10 one as it is, `--steps 0`, as every fine-tuning at N = 15 tried unlearned it).
+//     one N from a model of another. The shipped N = 10 and N = 15 models are the N = 5 one as it
+//     is (`--steps 0`, scripts/train_models.sh), which did better than every fine-tuning tried.
 //   - Base: DORE plans no base motion; the base stays at its nominal pose for every grasp and
 //     placement (a_c1 = the nominal x for both).
 // Evaluation (act): greedy. A failed step leaves the state unchanged, so the failed choice is
@@ -64,9 +64,9 @@
 #include "agents/learning/plain_forward.h"
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
-#include "sim/errors.h"
-#include "sim/observation_view.h"
-#include "sim/random.h"
+#include "sim/common/errors.h"
+#include "sim/common/random.h"
+#include "sim/task/observation_view.h"
 
 namespace ortamp {
 namespace {

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sim/clear_spot.h"
-#include "sim/errors.h"
+#include "sim/common/errors.h"
+#include "sim/task/clear_spot.h"
 
 namespace ortamp::dore {
 

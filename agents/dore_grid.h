@@ -21,7 +21,7 @@
 #include <optional>
 #include <vector>
 
-#include "sim/env.h"
+#include "sim/task/env.h"
 
 namespace ortamp::dore {
 
@@ -71,7 +71,7 @@ std::vector<char> objectMask(const Grid& g, const std::vector<ObjectXY>& objects
 // inside the placement range, clear of every other object by 2 r + placement_gap_m and not within
 // 2 r of where the object stands (a move that moves nothing). Otherwise, with place_in_cell and
 // the centre inside the range, the point of the cell (within the range) nearest to the centre
-// that keeps 2 r + placement_gap_m to every object, the one moved included (sim/clear_spot.h).
+// that keeps 2 r + placement_gap_m to every object, the one moved included (sim/task/clear_spot.h).
 // On a crowded board (N = 15) few cell centres are clear though most cells have room.
 std::optional<ObjectXY> placementSpot(const Grid& g, const std::vector<ObjectXY>& objects,
                                       int chosen, int cell);

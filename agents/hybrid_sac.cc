@@ -20,76 +20,40 @@
 //   H̄_d = target_entropy_d_ratio * log N (0.98 log N would make alpha_d grow without bound for
 //   small N), H̄_c = target_entropy_c (a scalar, -4 by default: minus the action dimension).
 //
-// Evaluation (act): a failed step leaves the state unchanged, so a deterministic policy would
-// repeat its failure until M_a. eval_mode 0 samples the policy, 1 takes the argmax and tanh(mean),
-// 2 takes the argmax and tanh(mean) and samples whenever the state is the same as before the last
-// action (the last action failed). 3 (the default) takes the argmax and tanh(mean) too, and in a
-// state met earlier in the episode (after a failure, or after a cycle of successful relocations,
-// which mode 2 never notices) the best object not chosen there yet, sampling once every object
-// was. results/README.md gives the measured effect of each.
-// reach_first (2, the default, act only): the argmax skips the objects whose every approach
-// line meets another object while another is left. Such a grasp fails and leaves the state as it
-// was: at N = 15 the embedded N = 5 policy spent 421 of the 1515 steps of its failed validation
-// episodes on them (results/README.md). 1 judges the way in by the corridor rule
-// (graspableByCorridor, sim/instance.h: a strip 0.06 m either side of the line), 2 by the
-// gripper's swept footprint (graspableBySweep, sim/grasp_sweep.h), which also sees the knuckles
-// and the linkage 72 mm either side: on validation seed 8 at N = 15 the failed grasps fell from
-// 380 to 209 of the 150 episodes' steps.
-// min_move_m (0.03 m, act only): the argmax also skips a relocation whose snapped spot is nearer
-// than that to where its object stands (moves()).
-// base_on_rail (1, act only): a base command past either end of the base's rail is brought back
-// to that end. The command range runs past the rail at the shelf (sim/scene_config.h), and such a
-// command fails its base move: 14 of the failed steps of the N = 10 validation episodes.
+// What the networks see and where a spot goes, in training and in act:
+//   obstacle_order 1: the obstacles by distance to the target's way in (agents/obstacle_order.h),
+//     so its blockers sit in the first columns whatever the scene (a permutation of s).
+//   snap_spot 1: a_c2's spot goes to the nearest clear one (sim/task/clear_spot.h), as DORE masks
+//     occupied cells: the Gaussian head rarely lands in free room. The replay keeps the actor's
+//     own a_c2, so to the critics the snap is part of the environment, a function of (s, a_c).
+//   snap_gap_m: the gap a spot keeps to every other object, room for the open fingers.
+//   snap_approach_m: no object in front of the spot within this of its line, so the carried
+//     object's way in is clear (the open gripper's half-width plus a radius); let go if none is.
+//   snap_wall_m: the distance a spot keeps from the side walls, where the fingers stand.
+// How act chooses (act only: explore samples the policy; a model file's values are not read):
+//   eval_mode 3: the argmax and tanh(mean); in a state met before (a failure, a cycle) the best
+//     object not yet chosen there, then a sample (0 samples, 1 argmax, 2 samples after an
+//     unchanged state): a failed step leaves the state as it was.
+//   reach_first 2: skip objects the gripper's swept footprint finds blocked on every approach
+//     (sim/task/grasp_sweep.h; 1: the corridor rule), since such a grasp fails.
+//   min_move_m: skip a relocation whose snapped spot leaves its object where it stands.
+//   base_on_rail 1: bring a base command past the rail's end back to it (it would fail there).
+//   act_snap_wall_m: keep spots this far from the walls; the linkage stands 72 mm either side.
+//   snap_target_way_m: keep spots out of the target's way in, where a moved blocker blocks again.
+//   tried_spot_m: in a state met again, keep off the spots sent there (a_c2 ignores the object).
+//   failed_spot_m: keep off the spots of the episode's failed relocations in every later state.
+//   With no spot clear of every box, the act-only boxes are let go first, then the way-in strips.
 //
-// Spot snapping (snap_spot = 1, the default): the spot a_c2 names is moved to the nearest spot
-// that keeps snap_gap_m to every other object (sim/clear_spot.h) before the environment sees it,
-// the continuous counterpart of DORE's mask of occupied cells. Without it most of the N = 10
-// policy's failed steps were placements onto or against another object (results/README.md). With
-// snap_approach_m > 0 the spot also has a clear way in: no other object in front of it (nearer
-// the robot) within snap_approach_m of its line along x, the carried object's path from the shelf
-// front (0.095 m: the open gripper's half-width, 0.06 m, plus a radius), unless no spot is. The
-// replay keeps the actor's own a_c2: to the critics the snap is part of the environment, a fixed
-// function of (s, a_c), so Q(s, a_c) and the actor's reparameterised gradient stay those of the
-// policy's own actions.
-//
-// Obstacle order (obstacle_order = 1, the default): the networks see the obstacles by their
-// distance to the target's way in (agents/obstacle_order.h), not in the environment's numbering
-// (by distance to the robot, the paper's), so the obstacles that block the target sit in the first
-// columns of the state whatever the scene; act and remember translate the chosen object between
-// the two (results/README.md has the measured effect).
-// Side walls (snap_wall_m): the open fingers stand beside the object, so a snapped spot keeps
-// that distance from the shelf's side walls. The target's way in (snap_target_way_m, 0.115 m):
-// nor does it lie in front of the target within that distance of its line (at N = 15 the policy
-// moved the target's blocker a few centimetres along that line, again and again). In a state met
-// before (eval_mode 3), tried_spot_m (0.02 m) keeps it also off the spots already sent there.
-// In act the side walls are kept act_snap_wall_m (0.075 m) away instead: the gripper's linkage
-// stands 72 mm either side of the object at yaw 0, so at the trained 0.07 m it meets the wall
-// (93 of the failed placements of the N = 15 validation episodes on seed 8 did). And failed_spot_m
-// (0.04 m) keeps a spot off the spots of the episode's failed relocations (the state came back
-// unchanged) in every later state too: after a far-away move the next object went to the spot
-// that had just failed. When no spot clears every box, the act-only ones are let go first, then
-// the way-in strips.
-// Those four, like reach_first, min_move_m and base_on_rail, apply in act only: explore snaps as
-// the shipped models were trained, and a model file's values of them are not read.
-//
-// Curriculum over N (startFrom, `ortamp train --init-from`): the networks of a smaller N are
-// embedded so that they act on the target and the first obstacles of their view (the nearest the
-// target's way in) as they did, the others neither seen nor chosen. The shipped N = 15 model is the
-// N = 5 model embedded so; fine-tuning it at N = 15 lost its success (results/README.md).
-// actor_delay holds the actor while the critics of such a run learn. anchor_kl (0 by default)
-// adds beta KL(pi || pi_0) to the actor's loss, pi_0 the embedded actor, frozen (anchorKl in
-// agents/hybrid_sac_losses.h): a fine-tuning run starts from the source's behaviour and only
-// leaves it where the critics find it worth the divergence.
-//
-// explore_act_rules (0 by default): the share of training episodes explored by act itself (the
-// argmax and every act-only rule) instead of by sampling the policy. SAC learns off-policy, so
-// those transitions are as good as sampled ones, and they are the states the bench's episodes
-// meet: sampling, the N = 15 policy's training success stayed near a quarter of episodes, while
-// act's rules made the same policy succeed in over half. Tried at N = 15, it raised training
-// success but not validation success (results/README.md), so it stays off.
+// Curriculum over N (startFrom, `ortamp train --init-from`): a smaller N's networks are embedded
+// so that they act on the target and the first obstacles of their view as they did, the others
+// neither seen nor chosen (a checkpoint brings its critics too). actor_delay holds the actor
+// while fresh critics learn; anchor_kl adds beta KL(pi || pi_0) to the actor's loss, pi_0 the
+// embedded actor, frozen (anchorKl, agents/hybrid_sac_losses.h), so a fine-tuning leaves its
+// start only where the critics find it worth the divergence. explore_act_rules: the share of
+// training episodes explored by act instead of by sampling (off: it did not help).
 //
 // The defaults live in agents/hybrid_sac.json, the same for every N as in the paper; `--param`
-// overrides any of them.
+// overrides any of them. docs/experiments.md has how each value was chosen.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -110,11 +74,11 @@
 #include "agents/learning/replay_buffer.h"
 #include "agents/learning/torch_support.h"
 #include "agents/obstacle_order.h"
-#include "sim/clear_spot.h"
-#include "sim/errors.h"
-#include "sim/grasp_sweep.h"
-#include "sim/observation_view.h"
-#include "sim/random.h"
+#include "sim/common/errors.h"
+#include "sim/common/random.h"
+#include "sim/task/clear_spot.h"
+#include "sim/task/grasp_sweep.h"
+#include "sim/task/observation_view.h"
 
 namespace ortamp {
 namespace {
@@ -400,9 +364,9 @@ class HybridSac : public LearningAgent {
   }
 
   // min_move_m: does the relocation take its object at least that far? The snap moves a spot to
-  // the nearest clear one, and an object's own place is clear of the others: at N = 15 the
-  // embedded policy set one object down where it stood, within a millimetre, up to thirteen
-  // times in a row. Each such step changes the state a little, so eval_mode 3 never sees it met.
+  // the nearest clear one, and an object's own place is clear of the others, so a policy can set
+  // an object down where it stood, again and again. Each such step changes the state a little,
+  // so eval_mode 3 never sees it met.
   bool moves(const Observation& obs, const Action& a) const {
     if (*min_move_m_ == 0) return true;
     const ObjectXY to = spotOf(obs, a.place[0], a.place[1]);
@@ -833,8 +797,7 @@ class HybridSac : public LearningAgent {
       if (static_cast<int>(i) != a.object) others.push_back(obs.positions[i]);
     // At least the place check's clearance, and a tenth of a millimetre more so the way back
     // through [-1, 1] keeps the spot clear. The open gripper's fingers need a wider gap than the
-    // check's clearance: with the clearance alone (0.01 m) an N = 10 probe scored 26 % on the
-    // validation set against 38 % with 0.03 m (results/README.md).
+    // check's clearance, or they meet the neighbour on the way in (docs/experiments.md).
     const double keep_out = 2 * obs.object_radius_m + std::max(gap, obs.object_clearance_m) + 1e-4;
     const ObjectXY wanted = spotOf(obs, a.place[0], a.place[1]);
     // The open gripper's fingers stand beside the object (at yaw 0, along y), so a spot next to a

@@ -18,7 +18,7 @@
 
 #include <vector>
 
-#include "sim/env.h"
+#include "sim/task/env.h"
 
 namespace ortamp {
 

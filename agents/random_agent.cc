@@ -2,7 +2,7 @@
 #include <random>
 
 #include "agents/agent.h"
-#include "sim/random.h"
+#include "sim/common/random.h"
 
 namespace ortamp {
 namespace {

@@ -2,7 +2,7 @@
 // the environment's check says it can be grasped; otherwise move the obstacle nearest the robot
 // to the first spot of a fixed list (the back corners first) that the check accepts.
 #include "agents/agent.h"
-#include "sim/observation_view.h"
+#include "sim/task/observation_view.h"
 
 namespace ortamp {
 namespace {

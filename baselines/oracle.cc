@@ -8,14 +8,14 @@
 // honestly, and searches again at the next act; there is no fallback to another agent. What its
 // numbers mean: every success is a plan the environment executed, so its success rate is a floor on
 // what is solvable (the search is complete only within its candidate rules,
-// sim/relocation_search.h); its relocation counts are those of the plans it found (the fewest
+// sim/task/relocation_search.h); its relocation counts are those of the plans it found (the fewest
 // iterative deepening found, else the best-first search's), not a proven minimum.
 #include <cmath>
 #include <memory>
 
 #include "agents/agent.h"
-#include "sim/observation_view.h"
-#include "sim/relocation_search.h"
+#include "sim/task/observation_view.h"
+#include "sim/task/relocation_search.h"
 
 namespace ortamp {
 namespace {
@@ -46,8 +46,8 @@ class OracleAgent : public Agent {
     // without a plan (it fails, honestly).
     const Action no_plan = graspTargetAction(o, search_->bases().front());
     // Searched again after every step, a failed one too: the queries take the next step's
-    // seed, and a plan RRT-Connect missed with one seed may be found with another (skipping
-    // boards already found unsolved cost 2 and 4 points of success at N = 10 and 15).
+    // seed, and a plan RRT-Connect missed with one seed may be found with another (so boards
+    // already found unsolved are not skipped; docs/experiments.md).
     const RelocationPlan plan =
         search_->solve(*o.query, objectsById(o), o.max_actions - o.actions_taken - 1);
     if (plan.status != SearchStatus::kFound || plan.steps.empty()) return no_plan;

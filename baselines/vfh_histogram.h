@@ -9,7 +9,7 @@
 
 #include <vector>
 
-#include "sim/instance.h"
+#include "sim/model/instance.h"
 
 namespace ortamp {
 

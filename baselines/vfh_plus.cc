@@ -45,8 +45,8 @@
 
 #include "agents/agent.h"
 #include "baselines/vfh_histogram.h"
-#include "sim/observation_view.h"
-#include "sim/random.h"
+#include "sim/common/random.h"
+#include "sim/task/observation_view.h"
 
 namespace ortamp {
 namespace {

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/bench_runner.h"
-#include "sim/json_io.h"
+#include "sim/common/json_io.h"
 
 namespace ortamp {
 namespace {

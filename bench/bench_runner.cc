@@ -1,6 +1,6 @@
 #include "bench/bench_runner.h"
 
-#include "sim/instance_certificate.h"
+#include "sim/task/instance_certificate.h"
 
 #include <dirent.h>
 #include <sys/stat.h>
@@ -24,12 +24,12 @@
 
 #include "agents/agent.h"
 #include "agents/learning/learning_agent.h"
-#include "sim/duration_text.h"
-#include "sim/env.h"
-#include "sim/errors.h"
-#include "sim/instance.h"
-#include "sim/json_io.h"
-#include "sim/random.h"
+#include "sim/common/duration_text.h"
+#include "sim/common/errors.h"
+#include "sim/common/json_io.h"
+#include "sim/common/random.h"
+#include "sim/model/instance.h"
+#include "sim/task/env.h"
 
 namespace ortamp {
 namespace {

@@ -20,7 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sim/instance.h"
+#include "sim/model/instance.h"
 
 namespace ortamp {
 

@@ -9,7 +9,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "sim/renderer.h"
+#include "sim/physics/renderer.h"
 
 namespace ortamp {
 

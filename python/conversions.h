@@ -14,8 +14,8 @@
 #include <climits>
 #include <string>
 
-#include "sim/env.h"
-#include "sim/errors.h"
+#include "sim/common/errors.h"
+#include "sim/task/env.h"
 
 namespace ortamp::python {
 

@@ -6,7 +6,7 @@
 
 #include "python/single_env.h"
 #include "python/vector_env.h"
-#include "sim/random.h"
+#include "sim/common/random.h"
 
 namespace py = pybind11;
 using ortamp::python::InstanceChoice;

@@ -17,10 +17,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "python/conversions.h"
-#include "sim/env.h"
-#include "sim/instance.h"
-#include "sim/renderer.h"
-#include "sim/scene_config.h"
+#include "sim/model/instance.h"
+#include "sim/model/scene_config.h"
+#include "sim/physics/renderer.h"
+#include "sim/task/env.h"
 
 namespace ortamp::python {
 

@@ -23,8 +23,8 @@
 
 #include "python/conversions.h"
 #include "python/single_env.h"
-#include "sim/env.h"
-#include "sim/random.h"
+#include "sim/common/random.h"
+#include "sim/task/env.h"
 
 namespace ortamp::python {
 

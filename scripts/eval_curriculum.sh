@@ -6,24 +6,25 @@
 # it was made from: train_run.json says). Scored on the two validation sets (scripts/validation_sets.sh,
 # the same as eval_modes.sh's: 50 per N from seed 7, 150 per N from seed 8), never on
 # bench/instances.
-# Writes results/curriculum/{validation/, validation8/, AGENT_from_nSS/, val_*/, val8_*/,
-# summary.csv}.
+# Writes results/experiments/curriculum/{AGENT_from_nSS/, val_*/, val8_*/, summary.csv} and the
+# validation sets results/experiments/{validation, validation8}/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=results/curriculum
+out=results/experiments/curriculum
 source scripts/validation_sets.sh
-validation_sets 10,15
+validation_sets 5,10,15
 csv="$out/summary.csv.tmp"
 echo "set,agent,source,N,successes,episodes,success_rate" > "$csv"
 # score AGENT MODELS_DIR SOURCE N: bench AGENT's model for N in MODELS_DIR on both sets.
 score() {
   local agent=$1 dir=$2 source=$3 n=$4
   for set in val val8; do
-    local instances="$out/validation" episodes=50
-    if [ "$set" = val8 ]; then instances="$out/validation8"; episodes=150; fi
+    local instances="$validation/validation" episodes=50
+    if [ "$set" = val8 ]; then instances="$validation/validation8"; episodes=150; fi
     local bench="$out/${set}_${agent}_${source}_n$n"
     run $ortamp bench --agents "$agent" --models "$dir" --instances "$instances" --objects "$n" \
       --episodes "$episodes" --jobs "${ORTAMP_JOBS:-$(nproc)}" --no-plots --overwrite --out "$bench"
+    prune "$bench"
     /usr/bin/python3 - "$bench/summary.json" "$set" "$agent" "$source" >> "$csv" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))["agents"][sys.argv[3]]

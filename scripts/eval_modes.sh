@@ -10,11 +10,11 @@
 # The choice is made on the two validation sets of scripts/validation_sets.sh (screened like the
 # kept sets, drawn from other seeds: 50 per N from seed 7 and 150 per N from seed 8), and shown
 # on the kept sets too.
-# Writes results/eval_mode/{validation/, validation8/, val_*/, val8_*/, kept_*/, summary.csv,
-# dore_summary.csv}.
+# Writes results/experiments/eval_mode/{val_*/, val8_*/, kept_*/, summary.csv, dore_summary.csv}
+# and the validation sets results/experiments/{validation, validation8}/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=results/eval_mode
+out=results/experiments/eval_mode
 source scripts/validation_sets.sh
 validation_sets 5,10,15
 # measure AGENT NAME CSV_PREFIX PARAM...: bench AGENT on both sets with the given --param values
@@ -26,11 +26,12 @@ measure() {
   for p in "$@"; do params+=(--param "$agent.$p"); done
   for set in val val8 kept; do
     local instances=() episodes=50
-    if [ "$set" = val ]; then instances=(--instances "$out/validation"); fi
-    if [ "$set" = val8 ]; then instances=(--instances "$out/validation8"); episodes=150; fi
+    if [ "$set" = val ]; then instances=(--instances "$validation/validation"); fi
+    if [ "$set" = val8 ]; then instances=(--instances "$validation/validation8"); episodes=150; fi
     run $ortamp bench --agents "$agent" "${params[@]}" "${instances[@]}" \
       --objects 5,10,15 --episodes "$episodes" --jobs "${ORTAMP_JOBS:-$(nproc)}" --no-plots \
       --overwrite --out "$out/${set}_$name"
+    prune "$out/${set}_$name"
     /usr/bin/python3 - "$out/${set}_$name/summary.json" "$agent" "$set" "$prefix" >> "$csv" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))["agents"][sys.argv[2]]

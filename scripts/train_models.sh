@@ -2,7 +2,7 @@
 # Trains the shipped models of a learned agent (results/models/AGENT/nNN/: hybrid_sac or dore)
 # with the paper's step counts (Fig. 5: 40 K, 60 K and 100 K steps for N = 5, 10, 15), except
 # hybrid_sac's N = 5 and N = 10, which run 250 K and 450 K (their success was still rising at the
-# paper's counts; results/README.md), and its N = 15 fine-tuning, 300 K; with the agent's one
+# paper's counts; docs/experiments.md), and its N = 15 fine-tuning, 300 K; with the agent's one
 # hyperparameter file (agents/AGENT.json).
 # Each folder keeps the exact command (command.txt), the progress lines (train.log), the
 # per-episode log (train_log.csv), the curves (curves.png) and the model. The checkpoints stay
@@ -13,13 +13,12 @@
 # (`--init-from`: the actor acts on the target and the 4 obstacles nearest its way in as at
 # N = 5), then fine-tuned at N = 15 for 300 K steps with the actor anchored to that start
 # (`anchor_kl` = 2, about an hour on one core after N = 5). On both validation sets it beat the
-# N = 5 model embedded as it is (116 against 110 of 200 then, 118 against 115 with reach_first 2),
-# which had beaten the model trained at N = 15 from scratch and every unanchored fine-tuning
-# tried (scripts/eval_curriculum.sh, results/README.md).
+# N = 5 model embedded as it is, which had beaten the model trained at N = 15 from scratch and
+# every unanchored fine-tuning tried (scripts/eval_curriculum.sh, docs/experiments.md).
 # dore trains at N = 5 (about 5 minutes on one core); its networks are fully convolutional, so
 # its N = 10 and N = 15 models are the N = 5 model as it is (`--steps 0 --init-from`). On both
 # validation sets that beat the model fine-tuned at N = 10 from it (60 K steps, epsilon from 0.5)
-# and every fine-tuning at N = 15 tried (scripts/eval_curriculum.sh, results/README.md).
+# and every fine-tuning at N = 15 tried (scripts/eval_curriculum.sh, docs/experiments.md).
 #   scripts/train_models.sh [AGENT] [N ...]   (default hybrid_sac, every N; N = 10 and 15 of
 #                                             dore, and N = 15 of hybrid_sac, start from the
 #                                             agent's N = 5 model in results/)

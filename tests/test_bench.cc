@@ -16,11 +16,11 @@
 #include "agents/learning/learning_agent.h"
 #include "bench/bench_runner.h"
 #include "bench/snapshot.h"
-#include "sim/errors.h"
-#include "sim/instance.h"
-#include "sim/json_io.h"
-#include "sim/renderer.h"
-#include "sim/world.h"
+#include "sim/common/errors.h"
+#include "sim/common/json_io.h"
+#include "sim/model/instance.h"
+#include "sim/physics/renderer.h"
+#include "sim/physics/world.h"
 #include "tests/test_support.h"
 
 namespace ortamp {

@@ -11,9 +11,9 @@
 #include <sstream>
 #include <vector>
 
-#include "sim/env.h"
-#include "sim/instance.h"
-#include "sim/json_io.h"
+#include "sim/common/json_io.h"
+#include "sim/model/instance.h"
+#include "sim/task/env.h"
 #include "tests/test_support.h"
 
 namespace ortamp {

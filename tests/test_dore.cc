@@ -12,9 +12,9 @@
 #include "agents/dore_grid.h"
 #include "agents/learning/learning_agent.h"
 #include "agents/learning/trainer.h"
-#include "sim/clear_spot.h"
-#include "sim/env.h"
-#include "sim/observation_view.h"
+#include "sim/task/clear_spot.h"
+#include "sim/task/env.h"
+#include "sim/task/observation_view.h"
 #include "tests/learned_agent_support.h"
 #include "tests/test_support.h"
 

@@ -2,7 +2,7 @@
 // test fails that test, unless the test declares it expects one (ExpectMujocoMessages).
 #include <gtest/gtest.h>
 
-#include "sim/mujoco_guard.h"
+#include "sim/physics/mujoco_guard.h"
 #include "tests/test_support.h"
 
 namespace {

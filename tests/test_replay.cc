@@ -15,11 +15,11 @@
 #include <vector>
 
 #include "agents/agent.h"
-#include "sim/env.h"
-#include "sim/instance.h"
-#include "sim/random.h"
-#include "sim/scene_builder.h"
-#include "sim/world.h"
+#include "sim/common/random.h"
+#include "sim/model/instance.h"
+#include "sim/model/scene_builder.h"
+#include "sim/physics/world.h"
+#include "sim/task/env.h"
 #include "tests/test_support.h"
 
 namespace ortamp {

@@ -10,9 +10,9 @@
 #include <random>
 #include <string>
 
-#include "sim/errors.h"
-#include "sim/random.h"
-#include "sim/scene_config.h"
+#include "sim/common/errors.h"
+#include "sim/common/random.h"
+#include "sim/model/scene_config.h"
 
 namespace ortamp::testing_support {
 

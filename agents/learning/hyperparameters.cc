@@ -3,7 +3,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "sim/errors.h"
+#include "sim/common/errors.h"
 
 namespace ortamp::learning {
 

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "agents/agent.h"
-#include "sim/errors.h"
+#include "sim/common/errors.h"
 
 namespace ortamp {
 

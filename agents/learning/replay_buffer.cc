@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <string>
 
-#include "sim/errors.h"
+#include "sim/common/errors.h"
 
 namespace ortamp {
 

@@ -5,9 +5,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "sim/errors.h"
-#include "sim/json_io.h"
-#include "sim/random.h"
+#include "sim/common/errors.h"
+#include "sim/common/json_io.h"
+#include "sim/common/random.h"
 
 // OpenBLAS's own thread setting (libopenblas0-pthread ships no header).
 extern "C" void openblas_set_num_threads(int num_threads);

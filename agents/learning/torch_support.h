@@ -17,8 +17,8 @@
 
 namespace ortamp::learning {
 
-// Call before any torch work: one intra-op thread (two made a batch-256 step ~3x slower here),
-// and our runs repeat exactly only on one thread.
+// Call before any torch work: one intra-op thread (a second one slowed a training step down on
+// this 2-core machine; docs/experiments.md), and our runs repeat exactly only on one thread.
 void useOneTorchThread();
 
 // Linear layers with ReLU between them; the last layer is linear.
@@ -50,7 +50,7 @@ SquashedSample squashedGaussian(const torch::Tensor& mean, const torch::Tensor& 
                                 const torch::Tensor& eps);
 
 // Standard normal noise from our own generator (Box-Muller on the portable uniform draws of
-// sim/random.h), so a seeded run is the same on any platform and resumes exactly.
+// sim/common/random.h), so a seeded run is the same on any platform and resumes exactly.
 torch::Tensor standardNormal(int64_t rows, int64_t cols, std::mt19937_64& rng);
 // The same draws into a plain array (act's path, no tensor).
 void standardNormals(std::mt19937_64& rng, int count, float* out);

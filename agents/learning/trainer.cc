@@ -12,14 +12,14 @@
 #include <sstream>
 
 #include "agents/learning/learning_agent.h"
-#include "sim/duration_text.h"
-#include "sim/env.h"
-#include "sim/errors.h"
-#include "sim/instance.h"
-#include "sim/instance_certificate.h"
-#include "sim/json_io.h"
-#include "sim/random.h"
-#include "sim/scene_config.h"
+#include "sim/common/duration_text.h"
+#include "sim/common/errors.h"
+#include "sim/common/json_io.h"
+#include "sim/common/random.h"
+#include "sim/model/instance.h"
+#include "sim/model/scene_config.h"
+#include "sim/task/env.h"
+#include "sim/task/instance_certificate.h"
 
 namespace ortamp {
 namespace {

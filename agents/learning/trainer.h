@@ -44,8 +44,8 @@ struct TrainOptions {
   // Keep only instances whose target is not graspable at the start by the environment's real
   // check (as in the kept sets; their relaxed test is left out, see targetGraspableAtStart).
   // Off by default: the generator's corridor rule alone (the paper trained on random
-  // configurations), since the real check costs about 30 ms per draw, about 4x a whole episode of
-  // random actions at N = 5 (measured with `ortamp train`, 2000 steps with and without it).
+  // configurations), since the real check costs several whole episodes of random actions per
+  // draw (docs/experiments.md).
   bool screen = false;
   bool progress = true;
   bool plots = true;

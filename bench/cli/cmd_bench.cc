@@ -7,7 +7,7 @@
 #include "bench/bench_runner.h"
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
-#include "sim/errors.h"
+#include "sim/common/errors.h"
 
 namespace ortamp::cli {
 namespace {

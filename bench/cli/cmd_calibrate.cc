@@ -1,5 +1,5 @@
 // `ortamp calibrate`: how much the base position matters and how wide a gap the gripper needs,
-// measured with the environment's own grasp check (sim/scene_calibration.h).
+// measured with the environment's own grasp check (sim/task/scene_calibration.h).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,8 +9,8 @@
 
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
-#include "sim/json_io.h"
-#include "sim/scene_calibration.h"
+#include "sim/common/json_io.h"
+#include "sim/task/scene_calibration.h"
 
 namespace ortamp::cli {
 

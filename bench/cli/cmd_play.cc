@@ -14,10 +14,10 @@
 #include "bench/bench_runner.h"
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
-#include "sim/arm_kinematics.h"
-#include "sim/env.h"
-#include "sim/errors.h"
-#include "sim/json_io.h"
+#include "sim/common/errors.h"
+#include "sim/common/json_io.h"
+#include "sim/motion/arm_kinematics.h"
+#include "sim/task/env.h"
 
 namespace ortamp::cli {
 namespace {

@@ -17,10 +17,10 @@
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
 #include "bench/snapshot.h"
-#include "sim/env.h"
-#include "sim/errors.h"
-#include "sim/json_io.h"
-#include "sim/renderer.h"
+#include "sim/common/errors.h"
+#include "sim/common/json_io.h"
+#include "sim/physics/renderer.h"
+#include "sim/task/env.h"
 
 namespace ortamp::cli {
 namespace {

@@ -4,11 +4,11 @@
 
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
-#include "sim/errors.h"
-#include "sim/instance_certificate.h"
-#include "sim/json_io.h"
-#include "sim/renderer.h"
-#include "sim/scene_builder.h"
+#include "sim/common/errors.h"
+#include "sim/common/json_io.h"
+#include "sim/model/scene_builder.h"
+#include "sim/physics/renderer.h"
+#include "sim/task/instance_certificate.h"
 
 namespace ortamp::cli {
 

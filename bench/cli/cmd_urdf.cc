@@ -5,8 +5,8 @@
 
 #include "bench/cli/commands.h"
 #include "bench/cli/instance_source.h"
-#include "sim/json_io.h"
-#include "sim/robot_urdf.h"
+#include "sim/common/json_io.h"
+#include "sim/model/robot_urdf.h"
 
 namespace ortamp::cli {
 

@@ -8,8 +8,8 @@
 #include <set>
 #include <sstream>
 
-#include "sim/errors.h"
-#include "sim/json_io.h"
+#include "sim/common/errors.h"
+#include "sim/common/json_io.h"
 
 namespace ortamp::cli {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/instance.h"
-#include "sim/scene_config.h"
+#include "sim/model/instance.h"
+#include "sim/model/scene_config.h"
 
 namespace ortamp::cli {
 

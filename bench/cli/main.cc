@@ -6,8 +6,8 @@
 
 #include "agents/agent.h"
 #include "bench/cli/commands.h"
-#include "sim/errors.h"
-#include "sim/mujoco_guard.h"
+#include "sim/common/errors.h"
+#include "sim/physics/mujoco_guard.h"
 
 int main(int argc, char** argv) {
   ortamp::installMujocoHandlers();

@@ -15,12 +15,12 @@
 #include <vector>
 
 #include "agents/learning/learning_agent.h"
-#include "sim/clear_spot.h"
-#include "sim/env.h"
-#include "sim/ik.h"
-#include "sim/instance.h"
-#include "sim/renderer.h"
-#include "sim/world.h"
+#include "sim/model/instance.h"
+#include "sim/motion/ik.h"
+#include "sim/physics/renderer.h"
+#include "sim/physics/world.h"
+#include "sim/task/clear_spot.h"
+#include "sim/task/env.h"
 
 namespace {
 
