@@ -135,7 +135,8 @@ target_link_libraries(ortamp_sim INTERFACE ortamp_sim_task)
 # ---- agents/ and baselines/: one source file per agent, registered by ORTAMP_REGISTER_AGENT.
 # An OBJECT library, so the static registrations are never dropped by the linker.
 # The learned agents and their shared training code (agents/learning/) are the only LibTorch users.
-file(GLOB ORTAMP_AGENT_SOURCES CONFIGURE_DEPENDS agents/*.cc agents/learning/*.cc baselines/*.cc)
+file(GLOB ORTAMP_AGENT_SOURCES CONFIGURE_DEPENDS agents/*.cc agents/learning/*.cc
+  agents/object_sac/*.cc baselines/*.cc)
 add_library(ortamp_agents OBJECT ${ORTAMP_AGENT_SOURCES})
 ortamp_target_defaults(ortamp_agents)
 target_include_directories(ortamp_agents SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
@@ -201,6 +202,7 @@ ortamp_test(tests test_bench ortamp_bench ortamp_agents GTest::gmock)
 ortamp_test(tests test_replay ortamp_agents)
 ortamp_test(tests test_learning ortamp_agents)
 ortamp_test(tests test_dore ortamp_agents)
+ortamp_test(tests test_object_sac ortamp_agents)
 
 # The layer check refuses an upward include (a fixture tree with one) and passes the real tree.
 add_test(NAME layers_refuse_an_upward_include

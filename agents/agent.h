@@ -12,8 +12,10 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,11 +24,20 @@
 
 namespace ortamp {
 
-// A named, documented numeric setting of an agent (like OMPL's ParamSet).
+// A named, documented numeric setting of an agent (like OMPL's ParamSet). A setting declared
+// with a range (OMPL's declareParam with a range string) refuses a value outside it, or a
+// fractional one where it counts something, when it is set: before any episode runs.
+struct ParamRange {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool integer = false;
+  std::string text() const;  // "[lo, hi]", "an integer in [lo, hi]"
+};
 struct AgentParam {
   std::string name;
   double value;
   std::string doc;
+  std::optional<ParamRange> range;  // none: any number (checked where it is used)
 };
 
 class Agent {
@@ -36,7 +47,8 @@ class Agent {
   virtual void reset(uint64_t seed) = 0;
   virtual Action act(const Observation& observation) = 0;
 
-  // Settings, by name; setParam throws UserError for an unknown name.
+  // Settings, by name; setParam throws UserError for an unknown name and, for a ranged setting,
+  // a value outside its range ("agent 'A': P must be in [lo, hi], got v").
   const std::deque<AgentParam>& params() const { return params_; }
   void setParam(const std::string& name, double value);
   double param(const std::string& name) const;  // throws UserError for an unknown name
@@ -49,8 +61,11 @@ class Agent {
   virtual void load(const std::string& /*path*/) { notLearned("load"); }
 
  protected:
-  // Declares a setting with its default; returns a reference that stays valid.
+  // Declares a setting with its default; returns a reference that stays valid. With a range,
+  // the default must lie in it (a programming error otherwise).
   double& declareParam(const std::string& name, double value, const std::string& doc);
+  double& declareParam(const std::string& name, double value, const std::string& doc,
+                       const ParamRange& range);
 
  private:
   [[noreturn]] void notLearned(const char* what) const {

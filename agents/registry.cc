@@ -1,4 +1,6 @@
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 
 #include "agents/agent.h"
 
@@ -12,7 +14,23 @@ void Agent::setParam(const std::string& name, double value) {
     throw UserError("agent '" + this->name() + "' has no parameter '" + name +
                     "' (it has: " + (known.empty() ? "none" : known) + ")");
   }
-  params_[it->second].value = value;
+  AgentParam& p = params_[it->second];
+  if (p.range) {
+    const ParamRange& r = *p.range;
+    if (!(value >= r.lo && value <= r.hi) || (r.integer && value != std::floor(value))) {
+      std::ostringstream v;
+      v << value;
+      throw UserError("agent '" + this->name() + "': " + name + " must be " + r.text() + ", got " +
+                      v.str());
+    }
+  }
+  p.value = value;
+}
+
+std::string ParamRange::text() const {
+  std::ostringstream s;
+  s << (integer ? "an integer in [" : "in [") << lo << ", " << hi << "]";
+  return s.str();
 }
 
 double Agent::param(const std::string& name) const {
@@ -24,8 +42,16 @@ double Agent::param(const std::string& name) const {
 
 double& Agent::declareParam(const std::string& name, double value, const std::string& doc) {
   index_[name] = params_.size();
-  params_.push_back({name, value, doc});
+  params_.push_back({name, value, doc, std::nullopt});
   return params_.back().value;
+}
+
+double& Agent::declareParam(const std::string& name, double value, const std::string& doc,
+                            const ParamRange& range) {
+  double& v = declareParam(name, value, doc);
+  params_.back().range = range;
+  setParam(name, value);  // a default outside its own range is refused like any value
+  return v;
 }
 
 AgentRegistry& AgentRegistry::instance() {

@@ -293,29 +293,42 @@ bool episodeFromJsonLine(const std::string& line, EpisodeRecord* r) {
   }
 }
 
-std::string modelPath(const BenchOptions& options, const std::string& agent, int num_objects) {
+std::string modelPath(const BenchOptions& options, const std::string& agent, int num_objects,
+                      bool any_number_of_objects) {
   const std::string dir = options.models_dir.empty()
                               ? std::string(ORTAMP_SOURCE_DIR) + "/results/models"
                               : options.models_dir;
+  if (any_number_of_objects) return dir + "/" + agent + "/model.pt";
   char n[16];
   std::snprintf(n, sizeof n, "n%02d", num_objects);
   return dir + "/" + agent + "/" + n + "/model.pt";
 }
 
+namespace {
+bool actsAtAnyN(const Agent& agent) {
+  const auto* learned = dynamic_cast<const LearningAgent*>(&agent);
+  return learned && learned->anyNumberOfObjects();
+}
+}  // namespace
+
 std::unique_ptr<Agent> makeAgentFor(const BenchOptions& opt, const std::string& name, int n) {
   std::unique_ptr<Agent> agent = AgentRegistry::instance().make(name);
   applyParams(*agent, opt.params);
   if (!agent->learned()) return agent;
-  const std::string path = modelPath(opt, name, n);
+  const bool any_n = actsAtAnyN(*agent);
+  const std::string path = modelPath(opt, name, n, any_n);
   if (::access(path.c_str(), R_OK) != 0)
     throw UserError(name + " needs a model for N = " + std::to_string(n) + ": " + path +
                     " is missing (train one with `ortamp train --agent " + name + " --objects " +
                     std::to_string(n) + "`, or give --models DIR)");
   agent->load(path);
   const auto* learned = dynamic_cast<const LearningAgent*>(agent.get());
-  if (learned && learned->numObjects() != n)
+  if (learned && !any_n && learned->numObjects() != n)
     throw UserError(path + ": a model for N = " + std::to_string(learned->numObjects()) +
                     ", not for N = " + std::to_string(n));
+  if (learned && any_n && learned->numObjects() < n)
+    throw UserError(path + ": a model that reads at most " + std::to_string(learned->numObjects()) +
+                    " objects, not N = " + std::to_string(n));
   applyParams(*agent, opt.params);  // --param still overrides what the model file stored
   return agent;
 }
@@ -358,8 +371,9 @@ std::vector<EpisodeRecord> runBench(const BenchOptions& opt) {
     if (agent->learned()) {
       models[a] = json::object();
       for (int n : opt.objects) {
-        makeAgentFor(opt, a, n);  // refuses a missing or wrong model before any episode runs
-        models[a][std::to_string(n)] = fileHash(modelPath(opt, a, n));
+        // Refuses a missing or wrong model before any episode runs.
+        const std::unique_ptr<Agent> made = makeAgentFor(opt, a, n);
+        models[a][std::to_string(n)] = fileHash(modelPath(opt, a, n, actsAtAnyN(*made)));
       }
     }
   }

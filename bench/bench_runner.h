@@ -91,8 +91,10 @@ nlohmann::json parseJournalHeader(const std::string& line, const std::string& pa
 // A short, stable content hash ("fnv1a64:<16 hex digits>") for the journal header.
 std::string contentHash(const std::string& text);
 
-// The model a learned agent loads for N objects.
-std::string modelPath(const BenchOptions& options, const std::string& agent, int num_objects);
+// The model a learned agent loads for N objects: DIR/AGENT/nNN/model.pt, or DIR/AGENT/model.pt
+// for an agent whose one model acts at any N.
+std::string modelPath(const BenchOptions& options, const std::string& agent, int num_objects,
+                      bool any_number_of_objects = false);
 
 // The agent `name` with options.params applied; a learned agent with its model for N loaded
 // (UserError when the model is missing, damaged or made for another N).

@@ -104,9 +104,21 @@ TEST_P(AgentConformance, NameMatchesTheRegistryAndLearnedApiIsHonest) {
     EXPECT_EQ(agent->param(p.name), p.value) << p.name;  // the getter reads the table
   }
   if (!agent->params().empty()) {
-    const std::string first = agent->params().front().name;
-    agent->setParam(first, 0.25);
-    EXPECT_EQ(agent->param(first), 0.25) << first;
+    const AgentParam first = agent->params().front();
+    const double value = first.range ? first.range->hi : 0.25;
+    agent->setParam(first.name, value);
+    EXPECT_EQ(agent->param(first.name), value) << first.name;
+  }
+  // A ranged setting refuses a value outside its range, and a fraction where it counts.
+  for (const AgentParam& p : agent->params()) {
+    if (!p.range) continue;
+    if (std::isfinite(p.range->hi)) {
+      EXPECT_THROW(agent->setParam(p.name, p.range->hi + 1), UserError) << p.name;
+    }
+    if (p.range->integer && p.range->lo < p.range->hi) {
+      EXPECT_THROW(agent->setParam(p.name, p.range->lo + 0.5), UserError) << p.name;
+    }
+    EXPECT_EQ(agent->param(p.name), p.value) << "a refused value was kept: " << p.name;
   }
 }
 

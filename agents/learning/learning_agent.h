@@ -47,7 +47,12 @@ class LearningAgent : public Agent {
   virtual void startFrom(const std::string& model_path) {
     throw UserError(name() + " cannot start from a saved model (--init-from " + model_path + ")");
   }
-  virtual int numObjects() const = 0;  // 0 before initialize or load
+  // 0 before initialize or load. An agent that acts at any N (anyNumberOfObjects) gives the
+  // most objects its model reads; its model file serves every N (DIR/AGENT/model.pt in a bench).
+  virtual int numObjects() const = 0;
+  virtual bool anyNumberOfObjects() const { return false; }
+  // Before the first step of a fresh run: the N the episodes draw from (kept in the model file).
+  virtual void setTrainingObjects(const std::vector<int>& /*objects*/) {}
   virtual Action explore(const Observation& observation) = 0;
   // `terminal`: the episode ended in a state with no future (the target grasped); a truncation at
   // M_a is not terminal, the future is only cut off.

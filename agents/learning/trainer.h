@@ -7,7 +7,8 @@
 //   checkpoint.pt    everything needed to continue bit for bit (written atomically)
 //   model.pt         the model the bench loads (at the end)
 //   train_log.csv    one row per episode: episode, step, length, reward, success, alpha_d,
-//                    alpha_c, critic_loss, actor_loss, instance_seed
+//                    alpha_c, critic_loss, actor_loss, instance_seed (and objects, the episode's
+//                    N, in a run over a mix of N)
 //   curves.png       episode length, episode reward and success rate against steps (Fig. 5)
 //   train_run.json   what the run was made from (command line, agent parameters, seed, scene)
 //
@@ -22,12 +23,16 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace ortamp {
 
 struct TrainOptions {
   std::string agent;
   int num_objects = 0;
+  // A mix of N (`--objects 2,5,10`), for an agent whose one model acts at any N: each episode
+  // draws its N from the list, seeded. Empty: every episode has num_objects.
+  std::vector<int> objects;
   int64_t steps = 0;
   uint64_t seed = 0;
   std::string out;

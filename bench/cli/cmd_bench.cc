@@ -32,7 +32,8 @@ Runner addAgentsCommand(CLI::App& app) {
       if (!*verbose) continue;
       const std::unique_ptr<Agent> agent = info.make();
       for (const AgentParam& p : agent->params())
-        std::printf("    %-24s %-10g %s\n", p.name.c_str(), p.value, p.doc.c_str());
+        std::printf("    %-24s %-10g %s%s\n", p.name.c_str(), p.value, p.doc.c_str(),
+                    p.range ? (" (" + p.range->text() + ")").c_str() : "");
     }
     return 0;
   };

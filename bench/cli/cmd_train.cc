@@ -1,4 +1,5 @@
 // `ortamp train`: the shared training loop (agents/learning/trainer.h) for a learned agent.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
@@ -14,14 +15,16 @@ Runner addTrainCommand(CLI::App& app) {
   struct Opts {
     TrainOptions train;
     std::vector<std::string> params;
+    std::string objects;
     bool no_plots = false, quiet = false, screen = false;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("--agent", o->train.agent, "the learned agent to train (see ortamp agents)")
       ->required();
-  app.add_option("--objects", o->train.num_objects, "N, objects per instance")
-      ->required()
-      ->check(atLeast(1));
+  app.add_option("--objects", o->objects,
+                 "N, objects per instance; a comma-separated mix (2,5,10) for an agent whose one "
+                 "model acts at any N: each episode draws its N from it")
+      ->required();
   app.add_option("--steps", o->train.steps,
                  "environment steps (training stops at the first episode end at or after them); "
                  "0 with --init-from writes the starting model for this N as it is")
@@ -53,6 +56,9 @@ Runner addTrainCommand(CLI::App& app) {
   app.add_flag("--quiet", o->quiet, "no progress lines on stderr");
   return [o] {
     TrainOptions t = o->train;
+    const std::vector<int> objects = parseIntList(o->objects, "--objects");
+    t.num_objects = *std::max_element(objects.begin(), objects.end());
+    if (objects.size() > 1) t.objects = objects;
     t.plots = !o->no_plots;
     t.progress = !o->quiet;
     t.screen = o->screen;
@@ -70,24 +76,24 @@ Runner addTrainCommand(CLI::App& app) {
                         "' is not the agent trained (" + t.agent + ")");
       t.params = values;
     }
-    t.command_line = "ortamp train --agent " + t.agent + " --objects " +
-                     std::to_string(t.num_objects) + " --steps " + std::to_string(t.steps) +
-                     " --seed " + std::to_string(t.seed) + " --out " + t.out;
+    t.command_line = "ortamp train --agent " + t.agent + " --objects " + o->objects + " --steps " +
+                     std::to_string(t.steps) + " --seed " + std::to_string(t.seed) + " --out " +
+                     t.out;
     for (const std::string& p : o->params) t.command_line += " --param " + p;
     if (o->screen) t.command_line += " --screen";
     if (!t.init_from.empty()) t.command_line += " --init-from " + t.init_from;
     const TrainSummary s = runTraining(t);
     if (s.episodes == 0) {
       std::fprintf(stderr,
-                   "wrote the starting model for N = %d as it is (0 steps, from %s): "
+                   "wrote the starting model for N = %s as it is (0 steps, from %s): "
                    "%s/{model.pt,checkpoint.pt,train_log.csv}\n",
-                   t.num_objects, t.init_from.c_str(), t.out.c_str());
+                   o->objects.c_str(), t.init_from.c_str(), t.out.c_str());
       return 0;
     }
     std::fprintf(stderr,
-                 "trained %s for N = %d: %lld steps, %d episodes, success %.0f%% over the last "
+                 "trained %s for N = %s: %lld steps, %d episodes, success %.0f%% over the last "
                  "100, %.0f s; wrote %s/{model.pt,checkpoint.pt,train_log.csv%s}\n",
-                 t.agent.c_str(), t.num_objects, static_cast<long long>(s.steps), s.episodes,
+                 t.agent.c_str(), o->objects.c_str(), static_cast<long long>(s.steps), s.episodes,
                  100 * s.success_last_100, s.seconds, t.out.c_str(), t.plots ? ",curves.png" : "");
     return 0;
   };
