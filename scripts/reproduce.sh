@@ -16,8 +16,8 @@
 #   results/python/      the Python module's speed figures and a Python agent benched beside random
 #   results/reproduce_timing.json  how long each stage of this run took, in seconds
 # --experiments also reruns the sweeps docs/experiments.md quotes (scripts/eval_modes.sh and
-# scripts/eval_curriculum.sh, into results/experiments/; their time goes to
-# results/experiments/reproduce_timing.json).
+# scripts/eval_curriculum.sh, into results/experiments/: about 3 minutes more on 2 cores; their
+# time goes to results/experiments/reproduce_timing.json).
 # Usage: scripts/reproduce.sh [--train] [--experiments]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -148,9 +148,9 @@ finish_timing results/reproduce_timing.json "$@"
 if [ "$experiments" = 1 ]; then
   timing=()
   run_start=$SECONDS
-  stage "the learned agents at evaluation time: hybrid_sac's modes, dore's rules"
+  stage "the learned agents at evaluation time: hybrid_sac's modes, dore's rules (2 minutes)"
   scripts/eval_modes.sh
-  stage "a curriculum over N: the smaller-N models at N = 10 and 15"
+  stage "a curriculum over N: the smaller-N models at N = 10 and 15 (1 minute)"
   scripts/eval_curriculum.sh
   finish_timing results/experiments/reproduce_timing.json "$@"
 fi

@@ -383,8 +383,14 @@ class ObjectSac : public LearningAgent {
     const Tensor log_pi_d = torch::log_softmax(pi.logits, -1);
     const learning::SquashedSample a_new =
         learning::squashedGaussian(pi.mean, pi.log_std, noise(b, m));
-    const Tensor q_new = torch::min(q1_->forward(s.rows, s.absent, a_new.action),
-                                    q2_->forward(s.rows, s.absent, a_new.action));
+    Tensor context1, context2;  // the critics' view of s: no gradient needed there
+    {
+      torch::NoGradGuard no_grad;
+      context1 = q1_->encode(s.rows, s.absent);
+      context2 = q2_->encode(s.rows, s.absent);
+    }
+    const Tensor q_new =
+        torch::min(q1_->head(context1, a_new.action), q2_->head(context2, a_new.action));
     const Tensor actor_loss =
         object_sac::actorLoss(log_pi_d, q_new, a_new.log_prob, alpha_d, alpha_c);
     actor_opt_->zero_grad();

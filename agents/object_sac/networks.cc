@@ -94,9 +94,16 @@ CriticImpl::CriticImpl(const NetworkShape& s) {
   q_ = register_module("q", learning::Mlp(3 * s.width + kContinuous, s.head_hidden, 2, 1));
 }
 
+Tensor CriticImpl::encode(const Tensor& rows, const Tensor& absent) {
+  return objectContext(encoder_(rows, absent));
+}
+
+Tensor CriticImpl::head(const Tensor& context, const Tensor& action) {
+  return q_(torch::cat({context, action}, -1)).squeeze(-1);
+}
+
 Tensor CriticImpl::forward(const Tensor& rows, const Tensor& absent, const Tensor& action) {
-  const Tensor x = torch::cat({objectContext(encoder_(rows, absent)), action}, -1);
-  return q_(x).squeeze(-1);
+  return head(encode(rows, absent), action);
 }
 
 Tensor CriticImpl::chosen(const Tensor& rows, const Tensor& absent, const Tensor& choice,

@@ -87,6 +87,11 @@ class CriticImpl : public torch::nn::Module {
   // action: [B, M, 4], the a_c to score for each object. Returns Q [B, M].
   torch::Tensor forward(const torch::Tensor& rows, const torch::Tensor& absent,
                         const torch::Tensor& action);
+  // The per-object context [B, M, 3W] the output head reads, and the head on it: forward is
+  // head(encode(rows, absent), action). The actor's loss needs Q's gradient in the action only,
+  // so it encodes without gradients.
+  torch::Tensor encode(const torch::Tensor& rows, const torch::Tensor& absent);
+  torch::Tensor head(const torch::Tensor& context, const torch::Tensor& action);
   // Q(s, a_d, a_c) of one object per state: choice [B, 1] (int64), action [B, 4]. Returns [B].
   // The same values as forward's at those rows, with the output head run on them alone.
   torch::Tensor chosen(const torch::Tensor& rows, const torch::Tensor& absent,
