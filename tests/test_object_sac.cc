@@ -192,6 +192,8 @@ TEST(ObjectSacAgent, GreedyActTakesTheChosenObjectsOwnMean) {
   auto agent = makeLearned(kAgent);
   agent->setParam("width", 16);
   agent->setParam("head_hidden", 32);
+  agent->setParam("blocks", 2);
+  agent->setParam("heads", 4);
   agent->setParam("snap_spot", 0);  // the actor's own spot, unsnapped
   agent->initialize(5, 9);
   const SceneConfig scene = testing_support::defaultScene();
@@ -291,6 +293,8 @@ TEST(ObjectSacAgent, AModelWithNonFiniteWeightsIsRefused) {
   auto agent = makeLearned(kAgent);
   agent->setParam("width", 8);
   agent->setParam("heads", 2);
+  agent->setParam("blocks", 1);
+  agent->setParam("head_hidden", 16);
   agent->initialize(5, 2);
   const std::string dir = testing_support::tempDir("object_sac_nan");
   agent->save(dir + "/good.pt");
@@ -300,6 +304,8 @@ TEST(ObjectSacAgent, AModelWithNonFiniteWeightsIsRefused) {
   object_sac::NetworkShape shape;
   shape.width = 8;
   shape.heads = 2;
+  shape.blocks = 1;
+  shape.head_hidden = 16;
   object_sac::Actor actor(shape, -5, 1);
   learning::loadModule(*actor, in, "actor", dir + "/good.pt");
   {
