@@ -535,17 +535,8 @@ class HybridSac : public LearningAgent {
     learning::writeString(a, "params", paramsJson());
     learning::writeString(a, "loop", loop_state);
     learning::saveModule(*actor_, a, "actor");
-    learning::saveModule(*q1_, a, "q1");
-    learning::saveModule(*q2_, a, "q2");
-    learning::saveModule(*q1_target_, a, "q1_target");
-    learning::saveModule(*q2_target_, a, "q2_target");
+    learning::writeSacParts(a, sacParts());
     if (anchor_) learning::saveModule(*anchor_, a, "anchor");
-    a.write("log_alpha_d", log_alpha_d_.detach().clone());
-    a.write("log_alpha_c", log_alpha_c_.detach().clone());
-    learning::writeOptimizer(a, "actor_opt", *actor_opt_);
-    learning::writeOptimizer(a, "critic_opt", *critic_opt_);
-    learning::writeOptimizer(a, "alpha_d_opt", *alpha_d_opt_);
-    learning::writeOptimizer(a, "alpha_c_opt", *alpha_c_opt_);
     learning::writeTrainingState(a, train_rng_, env_steps_, updates_, replay_);
     learning::saveArchiveAtomically(a, path);
   }
@@ -562,33 +553,25 @@ class HybridSac : public LearningAgent {
     build(h.num_objects);
     num_objects_ = 0;  // set again once everything is read
     learning::loadModule(*actor_, a, "actor", path);
-    learning::loadModule(*q1_, a, "q1", path);
-    learning::loadModule(*q2_, a, "q2", path);
-    learning::loadModule(*q1_target_, a, "q1_target", path);
-    learning::loadModule(*q2_target_, a, "q2_target", path);
+    learning::readSacParts(a, path, sacParts());
     anchor_ = nullptr;
     if (*anchor_kl_ > 0) {
       setAnchor(h.num_objects);  // its shape; the weights are the file's
       learning::loadModule(*anchor_, a, "anchor", path);
     }
-    learning::readOrFail(path, [&] {
-      torch::NoGradGuard no_grad;
-      Tensor t;
-      a.read("log_alpha_d", t);
-      log_alpha_d_.copy_(t.reshape({1}));
-      a.read("log_alpha_c", t);
-      log_alpha_c_.copy_(t.reshape({1}));
-      learning::readOptimizer(a, "actor_opt", actor_opt_.get());
-      learning::readOptimizer(a, "critic_opt", critic_opt_.get());
-      learning::readOptimizer(a, "alpha_d_opt", alpha_d_opt_.get());
-      learning::readOptimizer(a, "alpha_c_opt", alpha_c_opt_.get());
-    });
     learning::readTrainingState(a, path, &train_rng_, &env_steps_, &updates_, &replay_);
     num_objects_ = h.num_objects;
     return loop;
   }
 
  private:
+  // The checkpoint's critics, temperatures and optimizers (torch_support.h).
+  learning::SacParts sacParts() const {
+    return {q1_.ptr().get(),    q2_.ptr().get(),   q1_target_.ptr().get(), q2_target_.ptr().get(),
+            &log_alpha_d_,      &log_alpha_c_,     actor_opt_.get(),       critic_opt_.get(),
+            alpha_d_opt_.get(), alpha_c_opt_.get()};
+  }
+
   void requireTrainingRanges() const {
     if (!(*anchor_kl_ >= 0 && std::isfinite(*anchor_kl_)))
       throw UserError("hybrid_sac: anchor_kl must be a finite number, at least 0");

@@ -363,4 +363,36 @@ void readTrainingState(torch::serialize::InputArchive& a, const std::string& pat
   readReplay(a, path, replay);
 }
 
+void writeSacParts(torch::serialize::OutputArchive& a, const SacParts& p) {
+  saveModule(*p.q1, a, "q1");
+  saveModule(*p.q2, a, "q2");
+  saveModule(*p.q1_target, a, "q1_target");
+  saveModule(*p.q2_target, a, "q2_target");
+  a.write("log_alpha_d", p.log_alpha_d->detach().clone());
+  a.write("log_alpha_c", p.log_alpha_c->detach().clone());
+  writeOptimizer(a, "actor_opt", *p.actor_opt);
+  writeOptimizer(a, "critic_opt", *p.critic_opt);
+  writeOptimizer(a, "alpha_d_opt", *p.alpha_d_opt);
+  writeOptimizer(a, "alpha_c_opt", *p.alpha_c_opt);
+}
+
+void readSacParts(torch::serialize::InputArchive& a, const std::string& path, const SacParts& p) {
+  loadModule(*p.q1, a, "q1", path);
+  loadModule(*p.q2, a, "q2", path);
+  loadModule(*p.q1_target, a, "q1_target", path);
+  loadModule(*p.q2_target, a, "q2_target", path);
+  readOrFail(path, [&] {
+    torch::NoGradGuard no_grad;
+    torch::Tensor t;
+    a.read("log_alpha_d", t);
+    p.log_alpha_d->copy_(t.reshape({1}));
+    a.read("log_alpha_c", t);
+    p.log_alpha_c->copy_(t.reshape({1}));
+    readOptimizer(a, "actor_opt", p.actor_opt);
+    readOptimizer(a, "critic_opt", p.critic_opt);
+    readOptimizer(a, "alpha_d_opt", p.alpha_d_opt);
+    readOptimizer(a, "alpha_c_opt", p.alpha_c_opt);
+  });
+}
+
 }  // namespace ortamp::learning

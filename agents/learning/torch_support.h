@@ -125,6 +125,19 @@ void readTrainingState(torch::serialize::InputArchive& a, const std::string& pat
                        std::mt19937_64* rng, int64_t* env_steps, int64_t* updates,
                        ReplayBuffer* replay);
 
+// What both hybrid SAC agents' checkpoints hold beside the actor, under the same keys: the twin
+// critics and their targets, the two log-temperatures and the four optimizers. Pointers into the
+// agent's own members (readSacParts writes through them; writeSacParts only reads).
+struct SacParts {
+  torch::nn::Module *q1, *q2, *q1_target, *q2_target;
+  const torch::Tensor *log_alpha_d, *log_alpha_c;  // read into with copy_ (a const method)
+  torch::optim::Optimizer *actor_opt, *critic_opt, *alpha_d_opt, *alpha_c_opt;
+};
+void writeSacParts(torch::serialize::OutputArchive& a, const SacParts& parts);
+// UserError naming `path` for a missing key or a tensor of another shape.
+void readSacParts(torch::serialize::InputArchive& a, const std::string& path,
+                  const SacParts& parts);
+
 // Runs `read` on an open archive; a missing key or a tensor of the wrong shape (a damaged file or
 // one of another architecture) becomes a UserError naming `path`.
 template <typename F>

@@ -283,17 +283,8 @@ class ObjectSac : public LearningAgent {
     learning::writeString(a, "trained_on", trainedOnText());
     learning::writeString(a, "loop", loop_state);
     learning::saveModule(*actor_, a, "actor");
-    learning::saveModule(*q1_, a, "q1");
-    learning::saveModule(*q2_, a, "q2");
-    learning::saveModule(*q1_target_, a, "q1_target");
-    learning::saveModule(*q2_target_, a, "q2_target");
-    a.write("log_alpha_d", log_alpha_d_.detach().clone());
-    a.write("log_alpha_c", log_alpha_c_.detach().clone());
+    learning::writeSacParts(a, sacParts());
     a.write("pending_updates", torch::tensor({pending_updates_}, torch::kFloat64));
-    learning::writeOptimizer(a, "actor_opt", *actor_opt_);
-    learning::writeOptimizer(a, "critic_opt", *critic_opt_);
-    learning::writeOptimizer(a, "alpha_d_opt", *alpha_d_opt_);
-    learning::writeOptimizer(a, "alpha_c_opt", *alpha_c_opt_);
     learning::writeTrainingState(a, train_rng_, env_steps_, updates_, replay_);
     learning::saveArchiveAtomically(a, path);
   }
@@ -311,23 +302,11 @@ class ObjectSac : public LearningAgent {
     restoreParams(params, path, false);
     build();
     learning::loadModule(*actor_, a, "actor", path);
-    learning::loadModule(*q1_, a, "q1", path);
-    learning::loadModule(*q2_, a, "q2", path);
-    learning::loadModule(*q1_target_, a, "q1_target", path);
-    learning::loadModule(*q2_target_, a, "q2_target", path);
+    learning::readSacParts(a, path, sacParts());
     learning::readOrFail(path, [&] {
-      torch::NoGradGuard no_grad;
       Tensor t;
-      a.read("log_alpha_d", t);
-      log_alpha_d_.copy_(t.reshape({1}));
-      a.read("log_alpha_c", t);
-      log_alpha_c_.copy_(t.reshape({1}));
       a.read("pending_updates", t);
       pending_updates_ = t.item<double>();
-      learning::readOptimizer(a, "actor_opt", actor_opt_.get());
-      learning::readOptimizer(a, "critic_opt", critic_opt_.get());
-      learning::readOptimizer(a, "alpha_d_opt", alpha_d_opt_.get());
-      learning::readOptimizer(a, "alpha_c_opt", alpha_c_opt_.get());
     });
     learning::readTrainingState(a, path, &train_rng_, &env_steps_, &updates_, &replay_);
     trained_on_ = parseTrainedOn(trained_on, path);
@@ -335,6 +314,13 @@ class ObjectSac : public LearningAgent {
   }
 
  private:
+  // The checkpoint's critics, temperatures and optimizers (torch_support.h).
+  learning::SacParts sacParts() const {
+    return {q1_.ptr().get(),    q2_.ptr().get(),   q1_target_.ptr().get(), q2_target_.ptr().get(),
+            &log_alpha_d_,      &log_alpha_c_,     actor_opt_.get(),       critic_opt_.get(),
+            alpha_d_opt_.get(), alpha_c_opt_.get()};
+  }
+
   // ---- one gradient step of each loss (CleanRL's order: critics, actor, temperatures) ----
 
   void update(int batch_size) {
