@@ -1,6 +1,7 @@
 // The ground-truth feasibility of the four sub-actions of one environment step:
 //   base moves (i)/(iii): the target slide on the rail, the chassis clear of the shelf, and the
-//     arm at home collision-free at every centimetre of the way;
+//     arm at home collision-free all the way (certified between its checked configurations,
+//     as every motion below);
 //   grasp (ii): for each approach yaw, IK (Ceres) at the grasp pose and every `line_step_m` back
 //     along the approach line to a pre-grasp outside the shelf, no IK branch jump, no collision
 //     with the hand open at its pre-grasp opening; the same line `object.lift_m` higher with the
